@@ -1,0 +1,165 @@
+"""Solvers behind one interface, chosen by name.
+
+``"exact"``
+    Closed-form LTI response (:mod:`.exact`); vectorised over designs x speeds.
+``"ivp"``
+    :func:`scipy.integrate.solve_ivp` (:mod:`.ivp`); any coupling, linear or not.
+``"steady"``
+    Periodic steady state by frequency response (:mod:`.steady`).
+
+:func:`evaluate` gives measures for a batch of designs x speeds; :func:`simulate` gives the time
+response of one design at one speed; :func:`tvaopt.solvers.modal.modal_analysis` the modes.
+A solver never imports a problem or a study.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from tvaopt._validate import check_choice
+from tvaopt.errors import InputError, SimulationError, pop_options
+from tvaopt.measures import combine, parse_measure
+from tvaopt.model.excitation import check_speeds, rpm_to_rad_s
+from tvaopt.model.network import Drivetrain
+from tvaopt.scenario import Scenario
+from tvaopt.solvers import exact, ivp, steady
+from tvaopt.solvers.modal import ModalResult, modal_analysis
+from tvaopt.solvers.result import SimulationResult
+
+SOLVERS = ("exact", "ivp", "steady")
+IVP_OPTIONS = ("method", "rtol", "atol", "max_step", "errors")
+CLOSED_FORM_OPTIONS = ("errors",)
+
+__all__ = ["SOLVERS", "ModalResult", "SimulationResult", "evaluate", "modal_analysis",
+           "simulate"]
+
+
+def _closed_form(solver: str, scenario: Scenario):
+    if solver == "steady" or scenario.response == "steady":
+        return steady
+    return exact
+
+
+def evaluate(model: Drivetrain, params: Mapping[str, Any], speeds_rpm: Any,
+             measures: Sequence[str], scenario: Scenario | None = None, solver: str = "exact",
+             **options: Any) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Measures of a batch of designs at several engine speeds.
+
+    Parameters
+    ----------
+    model : Drivetrain
+        The drivetrain.
+    params : mapping
+        Parameter values by name, scalars or 1-D arrays of a common length B.
+    speeds_rpm : float or array (S,)
+        Engine speeds [rpm], > 0.
+    measures : sequence of str
+        Measure names (:mod:`tvaopt.measures`), e.g. ``["std_Tg", "ptp_twist"]``.
+    scenario : Scenario, optional
+        Loads, response and window (default :class:`~tvaopt.scenario.Scenario`).
+    solver : {"exact", "ivp", "steady"}
+        ``"exact"`` with ``scenario.response == "steady"`` is the same as ``"steady"``.
+    **options
+        ``ivp``: method, rtol, atol, max_step, errors; ``exact``/``steady``: errors.
+        ``errors="raise"`` (default) raises :class:`~tvaopt.errors.SimulationError` on a
+        numerical failure; ``errors="nan"`` gives NaN for the failed designs instead.
+
+    Returns
+    -------
+    values : dict of str to ndarray (B, S)
+        One array per measure.
+    ok : ndarray of bool (B,)
+        False where a design failed numerically (only with ``errors="nan"``).
+    """
+    check_choice(solver, "solver", SOLVERS)
+    scenario = Scenario() if scenario is None else scenario
+    speeds = check_speeds(speeds_rpm)
+    omega = rpm_to_rad_s(speeds)
+    parsed = [parse_measure(m, model) for m in measures]
+    if not parsed:
+        raise InputError("measures", list(measures), "at least one measure name")
+    signals = list(dict.fromkeys(m.signal for m in parsed))
+    extrema = any(m.needs_extrema for m in parsed)
+    opts = dict(options)
+    if solver == "ivp":
+        pop_options(opts, IVP_OPTIONS, where="solver ivp")
+        canon = [model.canonical_signal(s) if model.is_linear else s for s in signals]
+        stats, ok = ivp.statistics(model, params, omega, scenario, canon, extrema, **opts)
+    else:
+        pop_options(opts, CLOSED_FORM_OPTIONS, where=f"solver {solver}")
+        errors = check_choice(opts.get("errors", "raise"), "errors", ("raise", "nan"))
+        if solver == "steady" and scenario.response != "steady":
+            scenario = scenario.with_(response="steady")
+        system = model.assemble(params)
+        rows = system.signal_rows(signals)
+        stats, ok = _closed_form(solver, scenario).statistics(system, omega, scenario, rows,
+                                                              extrema)
+        if not ok.all():
+            if errors == "raise":
+                bad = int(np.flatnonzero(~ok)[0])
+                raise SimulationError(f"exact solver: design {bad} has a defective eigenbasis "
+                                      "(damping at critical); use solver 'ivp' or errors='nan'")
+            for v in stats.values():
+                v[~ok] = np.nan
+    values = {}
+    for m in parsed:
+        k = signals.index(m.signal)
+        values[m.name] = combine(m.stat, {key: v[..., k] for key, v in stats.items()})
+    return values, ok
+
+
+def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
+             scenario: Scenario | None = None, solver: str = "exact",
+             signals: Sequence[str] | None = None, t: np.ndarray | None = None,
+             **options: Any) -> SimulationResult:
+    """Time response of one design at one engine speed.
+
+    Parameters
+    ----------
+    t : array, optional
+        Output times [s]; default the uniform grid of ``scenario.sample_rate`` over
+        ``[0, t_end]``.
+    signals : sequence of str, optional
+        Signals to return (default all of the model's).
+    **options
+        ``ivp`` options (method, rtol, atol, max_step).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    check_choice(solver, "solver", SOLVERS)
+    scenario = Scenario() if scenario is None else scenario
+    speed = float(check_speeds(speed_rpm)[0])
+    omega = float(rpm_to_rad_s(speed))
+    p = model.resolve(params)
+    if next(iter(p.values())).shape[0] != 1:
+        raise InputError("params", "a batch", "one design for simulate()")
+    if t is None:
+        t = np.linspace(0.0, scenario.t_end, int(round(scenario.t_end * scenario.sample_rate)) + 1)
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0) or t[0] < 0:
+        raise InputError("t", "array", "a 1-D increasing array of times >= 0 [s]")
+    names = list(model.signal_names if signals is None else signals)
+    for s in names:
+        model.canonical_signal(s)
+    opts = dict(options)
+    if solver == "ivp":
+        pop_options(opts, IVP_OPTIONS[:-1], where="solver ivp")
+        z = ivp.time_series(model, p, omega, scenario, t, **opts)
+    else:
+        pop_options(opts, (), where=f"solver {solver}")
+        system = model.assemble(p)
+        mod = _closed_form(solver, scenario)
+        z = mod.time_series(system, omega, scenario, t)
+    n = len(model.inertias)
+    dphi, drate = scenario.drive.oscillation(t, omega)
+    p1 = {k: float(v[0]) for k, v in p.items()}
+    sig = model.signal_values(p1, names, z[:n], z[n:], dphi, drate)
+    return SimulationResult(t=t, x=z[:n], v=z[n:], signals=dict(zip(names, sig, strict=True)),
+                            inertia_names=model.inertia_names,
+                            omega_v=omega * scenario.drive.speed_ratio, speed_rpm=speed,
+                            solver=solver, info=opts)

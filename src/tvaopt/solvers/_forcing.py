@@ -1,0 +1,113 @@
+"""Harmonic content of the loads, shared by the exact, steady and ivp solvers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from tvaopt.model.network import LinearSystem
+from tvaopt.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One forcing frequency :math:`\\Omega = r\\omega`, as complex amplitudes.
+
+    ``engine`` multiplies the engine direction: :math:`a\\sin(\\Omega t+\\alpha) =
+    \\mathrm{Re}(-i a e^{i\\alpha} e^{i\\Omega t})`; ``drive`` is the complex amplitude of the drive
+    oscillation angle :math:`\\delta\\varphi_v` [rad].
+    """
+
+    ratio: float
+    engine: complex
+    drive: complex
+
+
+def harmonics(scenario: Scenario) -> list[Harmonic]:
+    """The forcing harmonics, equal frequencies merged (so the steady variance is a plain sum)."""
+    by_ratio: dict[float, list[complex]] = {}
+    for o in scenario.engine.orders:
+        amp = by_ratio.setdefault(float(o.order), [0j, 0j])
+        amp[0] += -1j * o.amplitude * np.exp(1j * o.phase)
+    d = scenario.drive
+    if d.amplitude != 0.0:
+        amp = by_ratio.setdefault(float(d.frequency_ratio), [0j, 0j])
+        amp[1] += -1j * d.amplitude * np.exp(1j * d.phase)
+    return [Harmonic(r, a[0], a[1]) for r, a in sorted(by_ratio.items())]
+
+
+def common_period_ratio(ratios: list[float]) -> float:
+    """The largest :math:`g` such that every ratio is an integer multiple of it.
+
+    The response to all harmonics is periodic with period :math:`2\\pi/(g\\omega)`. Ratios are
+    read as fractions with denominators up to 1000 (engine orders are multiples of 1/2).
+    """
+    fr = [Fraction(r).limit_denominator(1000) for r in ratios]
+    num = 0
+    den = 1
+    for f in fr:
+        den = den * f.denominator // np.gcd(den, f.denominator)
+    for f in fr:
+        num = int(np.gcd(num, f.numerator * (den // f.denominator)))
+    return num / den
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """Linear outputs ``y = ox @ x + ov @ xdot + odk * dphi_v + odc * dphi_v_dot``.
+
+    Shapes: ``ox``, ``ov`` (B, K, n); ``odk``, ``odc`` (B, K).
+    """
+
+    ox: np.ndarray
+    ov: np.ndarray
+    odk: np.ndarray
+    odc: np.ndarray
+
+    @classmethod
+    def signals(cls, system: LinearSystem, rows: list[int]) -> Outputs:
+        """The named signals of ``system`` at ``rows``."""
+        return cls(system.out_x[:, rows], system.out_v[:, rows],
+                   system.out_dk[:, rows], system.out_dc[:, rows])
+
+    @classmethod
+    def states(cls, system: LinearSystem) -> Outputs:
+        """The state vector itself: angles then rates (relative to the drive rotation)."""
+        B, n = system.batch, system.dof
+        eye, zero = np.broadcast_to(np.eye(n), (B, n, n)), np.zeros((B, n, n))
+        return cls(np.concatenate([eye, zero], 1), np.concatenate([zero, eye], 1),
+                   np.zeros((B, 2 * n)), np.zeros((B, 2 * n)))
+
+
+def harmonic_response(system: LinearSystem, omega: np.ndarray, h: Harmonic, out: Outputs
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steady complex amplitudes for one harmonic at engine speeds ``omega`` (S,) [rad/s].
+
+    Solves :math:`(\\mathbf K - \\Omega^2\\mathbf M + i\\Omega\\mathbf C)\\mathbf X = \\mathbf F`.
+
+    Returns
+    -------
+    Omega : ndarray (S,)
+        Forcing frequency [rad/s].
+    X : ndarray (B, S, n), complex
+        State amplitudes [rad].
+    Y : ndarray (B, S, K), complex
+        Output amplitudes (including the drive feedthrough).
+    """
+    Om = h.ratio * omega
+    iw = 1j * Om[None, :, None]
+    Z = system.K[:, None] + iw[..., None] * system.C[:, None] + iw[..., None] ** 2 * system.M[:, None]
+    F = (h.engine * system.engine[None, None, :]
+         + h.drive * (system.drive_k[:, None, :] + iw * system.drive_c[:, None, :]))
+    X = np.linalg.solve(Z, F[..., None])[..., 0]
+    Y = (np.einsum("bkn,bsn->bsk", out.ox, X) + iw * np.einsum("bkn,bsn->bsk", out.ov, X)
+         + h.drive * (out.odk[:, None, :] + iw * out.odc[:, None, :]))
+    return Om, X, Y
+
+
+def static_state(system: LinearSystem, mean_torque: float) -> np.ndarray:
+    """Static twist under the mean engine torque, :math:`\\mathbf K^{-1}\\mathbf b_e T_m` (B, n)."""
+    rhs = np.broadcast_to(system.engine * mean_torque, system.M.shape[:2])
+    return np.linalg.solve(system.K, rhs[..., None])[..., 0]

@@ -1,0 +1,111 @@
+"""The ``exact`` solver: closed-form response of the linear time-invariant drivetrain.
+
+Particular part by complex frequency response, homogeneous part by eigen-decomposition of the
+state matrix, vectorised over a batch of designs x speeds:
+
+.. math::
+
+    \\mathbf z(t) = \\mathbf z_{st} + \\sum_h \\mathrm{Re}(\\mathbf Z_h e^{i\\Omega_h t})
+    + \\mathbf V e^{\\Lambda t} \\mathbf V^{-1} \\mathbf z_{h}(0),
+    \\qquad \\mathbf A = \\begin{bmatrix} 0 & \\mathbf I \\\\ -\\mathbf M^{-1}\\mathbf K &
+    -\\mathbf M^{-1}\\mathbf C \\end{bmatrix} = \\mathbf V \\Lambda \\mathbf V^{-1}.
+
+The window standard deviation has a closed form (:mod:`._expsum`), so the ``std_*`` measures
+need no time grid. A design whose eigenbasis is (numerically) defective, i.e. damping within
+rounding of critical, cannot be represented this way: it is reported per the ``errors``
+policy (raise :class:`~tvaopt.errors.SimulationError`, or NaN for that design).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tvaopt.errors import SimulationError
+from tvaopt.model.network import LinearSystem
+from tvaopt.scenario import Scenario
+from tvaopt.solvers._expsum import ExpSum, grid_step
+from tvaopt.solvers._forcing import Outputs, harmonic_response, harmonics, static_state
+
+MAX_EIGVEC_CONDITION = 1e10
+"""Above this condition number of the eigenvector matrix a design is reported as failed."""
+
+
+def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues (B, 2n), eigenvectors (B, 2n, 2n), their inverse and a validity mask (B,)."""
+    n = system.dof
+    Minv = np.linalg.inv(system.M)
+    A = np.zeros((system.batch, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = -Minv @ system.K
+    A[:, n:, n:] = -Minv @ system.C
+    lam, V = np.linalg.eig(A)
+    cond = np.linalg.cond(V)
+    ok = np.isfinite(cond) & (cond < MAX_EIGVEC_CONDITION)
+    Vs = np.where(ok[:, None, None], V, np.eye(2 * n))
+    Vinv = np.linalg.inv(Vs)
+    return lam, Vs, Vinv, ok
+
+
+def transient_expsum(system: LinearSystem, omega: np.ndarray, scenario: Scenario,
+                     out: Outputs) -> tuple[ExpSum, np.ndarray]:
+    """Exponential-sum form of the outputs for B designs x S speeds (rows b*S + s).
+
+    The start is static equilibrium at the mean speed: :math:`\\mathbf x(0) = \\mathbf K^{-1}
+    \\mathbf b_e T_m`, :math:`\\dot{\\mathbf x}(0) = 0`.
+
+    Returns
+    -------
+    ExpSum
+        With R = B*S rows.
+    ok : ndarray of bool (B,)
+        False for designs whose eigenbasis is defective.
+    """
+    B, S, n = system.batch, omega.size, system.dof
+    x_st = static_state(system, scenario.engine.mean)
+    offset = np.einsum("bkn,bn->bk", out.ox, x_st)
+    z_terms, mu_terms = [], []
+    z0 = np.zeros((B, S, 2 * n))
+    for h in harmonics(scenario):
+        Om, X, Y = harmonic_response(system, omega, h, out)
+        z0[..., :n] -= np.real(X)
+        z0[..., n:] -= np.real(1j * Om[None, :, None] * X)
+        z_terms += [Y / 2, np.conj(Y) / 2]
+        mu = np.broadcast_to(1j * Om[None, :, None], (B, S, 1))
+        mu_terms += [mu, np.conj(mu)]
+    lam, V, Vinv, ok = eigen(system)
+    a = np.einsum("bij,bsj->bsi", Vinv, z0)  # modal coordinates of the homogeneous start
+    cz = np.concatenate([out.ox, out.ov], axis=2) @ V  # (B, K, 2n)
+    g = cz[:, None, :, :] * a[:, :, None, :]  # (B, S, K, 2n)
+    # The drive feedthrough has no homogeneous part: it is a pure harmonic.
+    z = np.concatenate([np.stack([zt for zt in z_terms], -1), g], -1) if z_terms else g
+    mu_h = (np.concatenate([np.stack([m[..., 0] for m in mu_terms], -1)], -1)
+            if mu_terms else np.zeros((B, S, 0)))
+    mu_all = np.concatenate([mu_h, np.broadcast_to(lam[:, None, :], (B, S, 2 * n))], -1)
+    K = out.ox.shape[1]
+    es = ExpSum(np.repeat(offset, S, axis=0),
+                z.reshape(B * S, K, -1),
+                mu_all.reshape(B * S, 1, -1))
+    return es, ok
+
+
+def statistics(system: LinearSystem, omega: np.ndarray, scenario: Scenario, rows: list[int],
+               extrema: bool) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Window mean, std and (if ``extrema``) max, min of signals ``rows``; each (B, S, K)."""
+    B, S = system.batch, omega.size
+    es, ok = transient_expsum(system, omega, scenario, Outputs.signals(system, rows))
+    mean, std = es.window_moments(scenario.t_start, scenario.t_end)
+    out = {"mean": mean, "std": std}
+    if extrema:
+        dt = grid_step(es.mu, scenario.sample_rate)
+        out["max"], out["min"] = es.extrema(scenario.t_start, scenario.t_end, dt)
+    return {k: v.reshape(B, S, -1) for k, v in out.items()}, ok
+
+
+def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray
+                ) -> np.ndarray:
+    """States (2n, N) relative to the drive rotation at times ``t`` (design 0, one speed)."""
+    es, ok = transient_expsum(system, np.atleast_1d(omega), scenario, Outputs.states(system))
+    if not ok[0]:
+        raise SimulationError("exact solver: the eigenbasis of this design is defective "
+                              "(damping at critical); use solver 'ivp'")
+    return es.on_grid(np.asarray(t, dtype=float))[0]

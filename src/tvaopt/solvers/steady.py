@@ -1,0 +1,82 @@
+"""The ``steady`` solver: the periodic steady state by frequency response only.
+
+.. math:: s(t) = s_{st} + \\sum_h \\mathrm{Re}(S_h e^{i\\Omega_h t}), \\qquad
+          \\mathrm{std}(s) = \\sqrt{\\textstyle\\sum_h |S_h|^2 / 2}
+
+(equal frequencies merged first), and the peak-to-peak value is :math:`2|S_h|` for a single
+harmonic, otherwise the continuous-time extrema over one common period.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tvaopt.model.network import LinearSystem
+from tvaopt.scenario import Scenario
+from tvaopt.solvers._expsum import ExpSum, grid_step
+from tvaopt.solvers._forcing import (
+    Outputs,
+    common_period_ratio,
+    harmonic_response,
+    harmonics,
+    static_state,
+)
+
+
+def _amplitudes(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Outputs
+                ) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+    x_st = static_state(system, scenario.engine.mean)
+    offset = np.einsum("bkn,bn->bk", out.ox, x_st)
+    oms, ys = [], []
+    for h in harmonics(scenario):
+        Om, _, Y = harmonic_response(system, omega, h, out)
+        oms.append(Om)
+        ys.append(Y)
+    return offset, oms, ys
+
+
+def _expsum(offset: np.ndarray, oms: list[np.ndarray], ys: list[np.ndarray]) -> ExpSum:
+    B, S, K = ys[0].shape
+    z = np.stack([y / 2 for y in ys] + [np.conj(y) / 2 for y in ys], -1)
+    mu = np.stack([1j * om for om in oms] + [-1j * om for om in oms], -1)  # (S, 2H)
+    mu = np.broadcast_to(mu[None], (B, S, mu.shape[-1]))
+    return ExpSum(np.repeat(offset, S, axis=0), z.reshape(B * S, K, -1),
+                  mu.reshape(B * S, 1, -1))
+
+
+def statistics(system: LinearSystem, omega: np.ndarray, scenario: Scenario, rows: list[int],
+               extrema: bool) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Steady-state mean, std and (if ``extrema``) max, min of signals ``rows``; (B, S, K)."""
+    B, S = system.batch, omega.size
+    offset, oms, ys = _amplitudes(system, omega, scenario, Outputs.signals(system, rows))
+    mean = np.broadcast_to(offset[:, None, :], ys[0].shape)
+    out = {"mean": mean.copy(),
+           "std": np.sqrt(sum(np.abs(y) ** 2 for y in ys) / 2)}
+    if extrema:
+        if len(ys) == 1:
+            amp = np.abs(ys[0])
+            out["max"], out["min"] = mean + amp, mean - amp
+        else:
+            es = _expsum(offset, oms, ys)
+            g = common_period_ratio([h.ratio for h in harmonics(scenario)])
+            # Each speed has its own period; a window of one period of the slowest speed
+            # contains a whole number of periods... only for equal speeds, so per speed.
+            vmax = np.empty((B, S, len(rows)))
+            vmin = np.empty_like(vmax)
+            R = es.z.reshape(B, S, *es.z.shape[1:])
+            Mu = es.mu.reshape(B, S, *es.mu.shape[1:])
+            Off = es.offset.reshape(B, S, -1)
+            for s in range(S):
+                period = 2 * np.pi / (g * omega[s])
+                sub = ExpSum(Off[:, s], R[:, s], Mu[:, s])
+                dt = grid_step(sub.mu, scenario.sample_rate)
+                vmax[:, s], vmin[:, s] = sub.extrema(0.0, period, min(dt, period / 64))
+            out["max"], out["min"] = vmax, vmin
+    return out, np.ones(B, dtype=bool)
+
+
+def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray
+                ) -> np.ndarray:
+    """Steady-state states (2n, N) relative to the drive rotation (design 0, one speed)."""
+    offset, oms, ys = _amplitudes(system, np.atleast_1d(omega), scenario, Outputs.states(system))
+    return _expsum(offset, oms, ys).on_grid(np.asarray(t, dtype=float))[0]
