@@ -15,10 +15,12 @@ def as_finite_array(value: Any, field: str, *, where: str | None = None) -> np.n
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(field, value, "a finite real number (or array of them)", where=where) from None
+        raise InputError(field, value, "a finite real number (or array of them)",
+                         where=where) from None
     if not np.all(np.isfinite(arr)):
         bad = arr[~np.isfinite(arr)].ravel()[0]
-        raise InputError(field, float(bad), "a finite real number (NaN and inf are not)", where=where)
+        raise InputError(field, float(bad), "a finite real number (NaN and inf are not)",
+                         where=where)
     return arr
 
 

@@ -32,7 +32,8 @@ class SimulationError(TvaoptError, RuntimeError):
     """A simulation failed numerically (the message carries the solver's own message)."""
 
 
-def unknown_name(field: str, value: Any, allowed: Iterable[str], *, where: str | None = None) -> InputError:
+def unknown_name(field: str, value: Any, allowed: Iterable[str], *,
+                 where: str | None = None) -> InputError:
     """Build the :class:`InputError` for a name that is not among ``allowed``."""
     return InputError(field, value, "one of " + ", ".join(sorted(map(str, allowed))), where=where)
 

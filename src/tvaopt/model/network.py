@@ -4,8 +4,9 @@ A :class:`Drivetrain` is a topology whose numbers are parameter *names*; :meth:`
 validates a mapping of parameter values (scalars or arrays, one entry per design of a batch)
 and :meth:`Drivetrain.assemble` builds the batched linear system
 
-.. math:: \\mathbf M \\ddot{\\mathbf x} + \\mathbf C \\dot{\\mathbf x} + \\mathbf K \\mathbf x
-          = \\mathbf b_e T_e(t) + \\mathbf k_d\\,\\delta\\varphi_v(t) + \\mathbf c_d\\,\\delta\\dot\\varphi_v(t)
+.. math:: \\mathbf M \\ddot{\\mathbf x} + \\mathbf C \\dot{\\mathbf x} + \\mathbf K \\mathbf x =
+          \\mathbf b_e T_e(t) + \\mathbf k_d \\delta\\varphi_v(t)
+          + \\mathbf c_d \\delta\\dot\\varphi_v(t)
 
 in coordinates relative to the mean rotation of the load drive, :math:`\\varphi = \\omega_v t +
 x`. Rigid rotation at :math:`\\omega_v` stores no energy in the couplings, so the ramp of Eq. 22
@@ -229,14 +230,16 @@ class Drivetrain:
             else:
                 arr = as_finite_array(merged[p], p, where=f"model {self.name}")
             if arr.ndim > 1:
-                raise InputError(p, arr.shape, "a scalar or a 1-D array", where=f"model {self.name}")
+                raise InputError(p, arr.shape, "a scalar or a 1-D array",
+                                 where=f"model {self.name}")
             values[p] = arr
         try:
             shape = np.broadcast_shapes(*(np.shape(v) for v in values.values()), (1,))
         except ValueError:
             shapes = {k: np.shape(v) for k, v in values.items()}
             raise InputError("parameters", shapes, "arrays of one common length") from None
-        return {k: np.broadcast_to(np.atleast_1d(v), shape).astype(float) for k, v in values.items()}
+        return {k: np.broadcast_to(np.atleast_1d(v), shape).astype(float)
+                for k, v in values.items()}
 
     def linearised(self) -> Drivetrain:
         """The same network with every coupling replaced by its linear part (k, c)."""

@@ -98,7 +98,8 @@ def harmonic_response(system: LinearSystem, omega: np.ndarray, h: Harmonic, out:
     """
     Om = h.ratio * omega
     iw = 1j * Om[None, :, None]
-    Z = system.K[:, None] + iw[..., None] * system.C[:, None] + iw[..., None] ** 2 * system.M[:, None]
+    iw2 = iw[..., None]
+    Z = system.K[:, None] + iw2 * system.C[:, None] + iw2**2 * system.M[:, None]
     F = (h.engine * system.engine[None, None, :]
          + h.drive * (system.drive_k[:, None, :] + iw * system.drive_c[:, None, :]))
     X = np.linalg.solve(Z, F[..., None])[..., 0]

@@ -18,7 +18,7 @@ False in the returned mask.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -131,10 +131,23 @@ def _integrate(d: _Design, scenario: Scenario, t_eval: np.ndarray | None, dense:
     return sol
 
 
-def _refine(f: Callable[[float], float], lo: float, hi: float) -> float:
-    res = minimize_scalar(f, bounds=(lo, hi), method="bounded",
-                          options={"xatol": 1e-12 * max(1.0, hi)})
-    return float(res.fun)
+def _extrema(d: _Design, sol: Any, grid: np.ndarray, zg: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Max and min of each signal: grid search, then bounded refinement on the dense output."""
+    n2 = 2 * d.n
+    yg = d.signal(grid, zg[:n2])
+    h = grid[1] - grid[0]
+    t0, t1 = grid[0], grid[-1]
+    vmax, vmin = np.empty(len(d.signals)), np.empty(len(d.signals))
+    for k in range(len(d.signals)):
+        for dest, sign in ((vmax, 1.0), (vmin, -1.0)):
+            i = int(np.argmax(sign * yg[k]))
+            res = minimize_scalar(
+                lambda t, k=k, sign=sign: -sign * float(d.signal(t, sol.sol(t)[:n2])[k]),
+                bounds=(max(grid[i] - h, t0), min(grid[i] + h, t1)), method="bounded",
+                options={"xatol": 1e-12 * max(1.0, t1)})
+            dest[k] = sign * max(sign * yg[k, i], -float(res.fun))
+    return vmax, vmin
 
 
 def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
@@ -197,17 +210,7 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
             out["mean"][b, s] = d.y0 + m1
             out["std"][b, s] = np.sqrt(np.maximum(m2 - m1**2, 0.0))
             if extrema:
-                yg = d.signal(grid, zg[:2 * d.n])
-                h = grid[1] - grid[0]
-                for k in range(K):
-                    def sk(t: float, k: int = k) -> float:
-                        return float(d.signal(t, sol.sol(t)[:2 * d.n])[k])
-                    for key, sign in (("max", 1.0), ("min", -1.0)):
-                        i = int(np.argmax(sign * yg[k]))
-                        lo, hi = max(grid[i] - h, t0), min(grid[i] + h, t1)
-                        best = sign * yg[k, i]
-                        refined = -_refine(lambda t, sk=sk, sign=sign: -sign * sk(t), lo, hi)
-                        out[key][b, s, k] = sign * max(best, refined)
+                out["max"][b, s], out["min"][b, s] = _extrema(d, sol, grid, zg)
     return out, ok
 
 
