@@ -39,6 +39,7 @@ __all__ = [
 SPEED_LABEL = "Engine speed $n_e$ [rpm]"
 _FIGSIZE = (6.4, 4.8)
 _N_COLORS = 10  # "C0".."C9": the colours of the active property cycle
+_ORDER_STYLES: tuple[Any, ...] = ("--", "-.", ":", (0, (3, 1, 1, 1, 1, 1)))
 
 
 def _new_axes(figsize: tuple[float, float], title: str | None) -> tuple[Figure, Axes]:
@@ -417,7 +418,7 @@ def campbell(
         ax.plot(speeds, freqs[:, i], color=_color(i), linewidth=1.8, label=str(mode_labels[i]))
     for j, order in enumerate(order_arr):
         ax.plot(speeds, order * speeds / 60.0, color="0.4", linewidth=0.9,
-                linestyle=("--", "-.", ":", (0, (5, 1)))[j % 4], label=f"order {order:g}")
+                linestyle=_ORDER_STYLES[j % len(_ORDER_STYLES)], label=f"order {order:g}")
     if mark_crossings:
         cross = campbell_crossings(speeds, freqs, order_arr)
         ax.scatter([c.speed_rpm for c in cross], [c.freq_hz for c in cross], s=40,
