@@ -571,7 +571,8 @@ def _problem_info(problem: Any, n_var: int, n_obj: int, where: str) -> tuple[
         name = name()
     info: dict[str, Any] = {}
     if problem is not None:
-        meta = problem.metadata() if callable(getattr(problem, "metadata", None)) else {}
+        meta = getattr(problem, "metadata", None)
+        meta = meta() if callable(meta) else (meta if isinstance(meta, Mapping) else {})
         info.update(to_jsonable(meta, field="problem.metadata()"))
         info["class"] = f"{type(problem).__module__}.{type(problem).__qualname__}"
         for attr in ("n_ieq_constr", "n_eq_constr"):
