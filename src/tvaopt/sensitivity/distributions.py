@@ -49,12 +49,18 @@ __all__ = [
     "truncnorm_gauss",
 ]
 
-#: The truncated-normal density is discretised where it exceeds exp(-_TAIL) times its maximum;
-#: the mass left out is below 1e-30 of the total.
+#: The truncated-normal density is discretised where it exceeds exp(-(_TAIL + _TAIL_PER_NODE N))
+#: times its maximum: the mass left out is below 1e-30, and the N-th orthogonal polynomials, whose
+#: oscillatory region grows like sqrt(8 N), stay well inside the discretised interval.
 _TAIL = 72.0
-#: Panels x nodes of the composite Gauss-Legendre discretisation of the truncated normal.
+_TAIL_PER_NODE = 8.0
+#: Composite Gauss-Legendre discretisation: at least _PANELS panels of at most _PANEL_WIDTH
+#: standard deviations, each with _PANEL_NODES nodes.
 _PANELS = 16
+_PANEL_WIDTH = 1.0
 _PANEL_NODES = 32
+#: Largest number of Gauss nodes per input (the rules are verified up to here).
+MAX_NODES = 100
 
 
 def gauss_hermite(N: int) -> tuple[np.ndarray, np.ndarray]:
@@ -81,9 +87,9 @@ def truncnorm_gauss(N: int, a: float, b: float) -> tuple[np.ndarray, np.ndarray]
     The recurrence coefficients of the polynomials orthogonal under the weight
     :math:`\\varphi(u)\\,1_{[a, b]}(u)` are computed by the discretised Stieltjes procedure
     (Gautschi, *Orthogonal Polynomials: Computation and Approximation*, 2004, Sec. 2.2): the weight
-    is discretised by a composite Gauss-Legendre rule of :math:`16 \\times 32` nodes (or more
-    for large ``N``) on the part of ``[a, b]`` where the density exceeds
-    :math:`e^{-72}` times its maximum, and a Lanczos iteration with full
+    is discretised by a composite Gauss-Legendre rule (panels of at most one standard deviation,
+    32 nodes each) on the part of ``[a, b]`` where the density exceeds
+    :math:`e^{-(72 + 8N)}` times its maximum, and a Lanczos iteration with full
     reorthogonalisation gives the Jacobi matrix, whose eigen-decomposition gives the nodes and
     weights (Golub-Welsch). This avoids the ill-conditioned Hankel matrix of a moment-based
     construction, works for one-sided (infinite) bounds and far-tail intervals, and reduces to
@@ -103,9 +109,9 @@ def truncnorm_gauss(N: int, a: float, b: float) -> tuple[np.ndarray, np.ndarray]
         Standardised nodes in ``(a, b)`` and weights summing to 1.
     """
     mode = min(max(0.0, a), b)
-    half = math.sqrt(mode * mode + 2.0 * _TAIL)
+    half = math.sqrt(mode * mode + 2.0 * (_TAIL + _TAIL_PER_NODE * N))
     lo, hi = max(a, -half), min(b, half)
-    panels = max(_PANELS, math.ceil(4 * N / _PANEL_NODES))
+    panels = max(_PANELS, math.ceil((hi - lo) / _PANEL_WIDTH))
     t, tw = leggauss(_PANEL_NODES)
     edges = np.linspace(lo, hi, panels + 1)
     mid = 0.5 * (edges[1:] + edges[:-1])[:, None]
