@@ -68,10 +68,13 @@ class ExpSum:
         return self.offset + mean, np.sqrt(var)
 
     def _eval(self, t: np.ndarray, order: int = 0) -> np.ndarray:
-        """Value (order 0) or derivative of the oscillating part at per-row times ``t`` (R, K)."""
-        mu = np.broadcast_to(self.mu, self.z.shape)
+        """Value (order 0) or derivative of the oscillating part at per-row times ``t``.
+
+        ``t`` has shape (R, K, M): M candidate times per output.
+        """
+        mu = np.broadcast_to(self.mu, self.z.shape)[:, :, None, :]
         e = np.exp(mu * t[..., None])
-        return np.real(np.sum(self.z * mu**order * e, axis=-1))
+        return np.real(np.sum(self.z[:, :, None, :] * mu**order * e, axis=-1))
 
     def on_grid(self, t: np.ndarray) -> np.ndarray:
         """Values on a common time grid ``t`` (N,), shape (R, K, N), offset included."""
@@ -88,9 +91,12 @@ class ExpSum:
     def extrema(self, t0: float, t1: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Continuous-time maximum and minimum over :math:`[t_0, t_1]`, each (R, K).
 
-        A uniform grid of step at most ``dt`` locates the extremum; Newton's method on
-        :math:`s' = 0`, kept inside the neighbouring grid interval, refines it. The result is
-        never below the grid value, so a failed refinement costs accuracy, not correctness.
+        A uniform grid of step at most ``dt`` brackets the local extrema; those whose grid
+        value is within :data:`CANDIDATE_MARGIN` of the range from the grid extremum (at most
+        :data:`MAX_CANDIDATES`) are refined by Newton's method on :math:`s' = 0`, kept inside
+        their grid interval. Refining several candidates matters: with beating or a slowly
+        decaying envelope, neighbouring peaks differ by less than the grid's sampling error,
+        so the grid alone can rank them wrongly. A result is never below the grid value.
         """
         n = max(3, int(np.ceil((t1 - t0) / dt)) + 1)
         t = np.linspace(t0, t1, n)
@@ -104,20 +110,43 @@ class ExpSum:
             sub = ExpSum(self.offset[lo:hi], self.z[lo:hi], self.mu[lo:hi])
             grid = sub.on_grid(t) - sub.offset[..., None]
             for sign, dest in ((1.0, vmax), (-1.0, vmin)):
-                k = np.argmax(sign * grid, axis=-1)
-                best = np.take_along_axis(sign * grid, k[..., None], axis=-1)[..., 0]
-                tk = t[k]
-                lo_t, hi_t = np.maximum(tk - h, t0), np.minimum(tk + h, t1)
-                tt = tk.copy()
+                idx = candidates(sign * grid)
+                tt = t[idx]
+                lo_t, hi_t = np.maximum(tt - h, t0), np.minimum(tt + h, t1)
+                best = np.max(np.take_along_axis(sign * grid, idx, axis=-1), axis=-1)
                 for _ in range(8):
                     d1 = sign * sub._eval(tt, 1)
                     d2 = sign * sub._eval(tt, 2)
                     ok = d2 < 0
                     step_t = np.where(ok, -d1 / np.where(ok, d2, -1.0), 0.0)
                     tt = np.clip(tt + step_t, lo_t, hi_t)
-                refined = sign * sub._eval(tt, 0)
+                refined = np.max(sign * sub._eval(tt, 0), axis=-1)
                 dest[lo:hi] = sign * np.maximum(best, refined) + sub.offset
         return vmax, vmin
+
+
+CANDIDATE_MARGIN = 0.05
+"""Local maxima within this fraction of (max - min) of the grid maximum are refined."""
+MAX_CANDIDATES = 32
+
+
+def candidates(grid: np.ndarray) -> np.ndarray:
+    """Indices (..., M) of the grid's local maxima worth refining (see :meth:`ExpSum.extrema`).
+
+    Rows with fewer qualifying maxima repeat their best index, so the shape is fixed.
+    """
+    g = grid
+    left = np.concatenate([np.full(g.shape[:-1] + (1,), -np.inf), g[..., :-1]], -1)
+    right = np.concatenate([g[..., 1:], np.full(g.shape[:-1] + (1,), -np.inf)], -1)
+    gmax = g.max(-1, keepdims=True)
+    margin = CANDIDATE_MARGIN * (gmax - g.min(-1, keepdims=True))
+    keep = (g >= left) & (g >= right) & (g >= gmax - margin)
+    score = np.where(keep, g, -np.inf)
+    m = min(MAX_CANDIDATES, g.shape[-1])
+    idx = np.argpartition(-score, m - 1, axis=-1)[..., :m]
+    top = np.argmax(g, axis=-1)[..., None]
+    valid = np.isfinite(np.take_along_axis(score, idx, -1))
+    return np.where(valid, idx, top)
 
 
 def grid_step(rates: np.ndarray, sample_rate: float, points_per_period: int = 16) -> float:

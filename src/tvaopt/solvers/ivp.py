@@ -29,7 +29,7 @@ from tvaopt._validate import check_choice, check_positive
 from tvaopt.errors import SimulationError
 from tvaopt.model.network import Drivetrain, LinearSystem
 from tvaopt.scenario import Scenario
-from tvaopt.solvers._expsum import grid_step
+from tvaopt.solvers._expsum import candidates, grid_step
 from tvaopt.solvers.exact import eigen
 
 METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -141,12 +141,14 @@ def _extrema(d: _Design, sol: Any, grid: np.ndarray, zg: np.ndarray
     vmax, vmin = np.empty(len(d.signals)), np.empty(len(d.signals))
     for k in range(len(d.signals)):
         for dest, sign in ((vmax, 1.0), (vmin, -1.0)):
-            i = int(np.argmax(sign * yg[k]))
-            res = minimize_scalar(
-                lambda t, k=k, sign=sign: -sign * float(d.signal(t, sol.sol(t)[:n2])[k]),
-                bounds=(max(grid[i] - h, t0), min(grid[i] + h, t1)), method="bounded",
-                options={"xatol": 1e-12 * max(1.0, t1)})
-            dest[k] = sign * max(sign * yg[k, i], -float(res.fun))
+            best = -np.inf
+            for i in np.unique(candidates(sign * yg[k])):
+                res = minimize_scalar(
+                    lambda t, k=k, sign=sign: -sign * float(d.signal(t, sol.sol(t)[:n2])[k]),
+                    bounds=(max(grid[i] - h, t0), min(grid[i] + h, t1)), method="bounded",
+                    options={"xatol": 1e-12 * max(1.0, t1)})
+                best = max(best, sign * yg[k, i], -float(res.fun))
+            dest[k] = sign * best
     return vmax, vmin
 
 

@@ -1,0 +1,89 @@
+"""Independent solvers agree: closed form vs numerical integration vs frequency response."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
+
+from tvaopt.model import dmf, dmf_tmd
+from tvaopt.scenario import Scenario
+from tvaopt.solvers import evaluate, simulate
+
+DMF_MEASURES = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_Tf", "std_twist", "ptp_twist"]
+TMD_MEASURES = [*DMF_MEASURES, "std_Tf0", "ptp_Tf0"]
+TIGHT = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+
+
+@pytest.mark.parametrize(("model", "bounds", "measures", "seed"), [
+    (dmf(), TABLE1_BOUNDS, DMF_MEASURES, 11),
+    (dmf_tmd(), TABLE3_BOUNDS, TMD_MEASURES, 12),
+])
+def test_exact_agrees_with_ivp_on_random_designs(model, bounds, measures, seed):
+    n = 20
+    designs = random_designs(bounds, n, seed)
+    speeds = np.random.default_rng(seed + 100).uniform(600, 2000, n)
+    for i in range(n):
+        d = {k: v[i] for k, v in designs.items()}
+        ex, _ = evaluate(model, d, speeds[i], measures, solver="exact")
+        iv, _ = evaluate(model, d, speeds[i], measures, solver="ivp", **TIGHT)
+        for m in measures:
+            np.testing.assert_allclose(ex[m], iv[m], rtol=1e-6, err_msg=f"{m} design {i}")
+
+
+def test_exact_batch_equals_one_by_one():
+    designs = random_designs(TABLE1_BOUNDS, 7, 3)
+    speeds = [650.0, 1325.0, 1990.0]
+    batch, _ = evaluate(dmf(), designs, speeds, DMF_MEASURES)
+    for i in range(7):
+        one, _ = evaluate(dmf(), {k: v[i] for k, v in designs.items()}, speeds, DMF_MEASURES)
+        for m in DMF_MEASURES:
+            np.testing.assert_allclose(batch[m][i], one[m][0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("model,design", [
+    (dmf(), NOMINAL),
+    (dmf_tmd(), {"k1": 10501, "c1": 51, "Jp": 3.6, "Js": 0.1, "k0": 8000, "J0": 0.1, "c0": 0.05}),
+])
+def test_long_window_exact_equals_steady(model, design):
+    # transients decay (slowest time constant here < 3 s); observe 40-60 s
+    late = Scenario(t_start=40.0, t_end=60.0)
+    ms = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_twist", "mean_Tg"]
+    ex, _ = evaluate(model, design, [700, 1100, 1500, 1900], ms, scenario=late)
+    st, _ = evaluate(model, design, [700, 1100, 1500, 1900], ms, solver="steady")
+    for m in ms:
+        np.testing.assert_allclose(ex[m], st[m], rtol=1e-4, err_msg=m)
+
+
+def test_steady_with_two_orders_matches_exact_long_window():
+    from tvaopt.model import EngineOrder, EngineTorque
+    eng = EngineTorque(300.0, (EngineOrder(3.0, 500.0, 0.0), EngineOrder(1.5, 120.0, 0.4)))
+    ms = ["std_Tg", "ptp_Tg"]
+    st, _ = evaluate(dmf(), NOMINAL, [900, 1700], ms, scenario=Scenario(engine=eng),
+                     solver="steady")
+    ex, _ = evaluate(dmf(), NOMINAL, [900, 1700], ms,
+                     scenario=Scenario(engine=eng, t_start=40.0, t_end=60.0))
+    for m in ms:
+        np.testing.assert_allclose(st[m], ex[m], rtol=1e-4, err_msg=m)
+
+
+def test_time_series_exact_equals_ivp():
+    ex = simulate(dmf_tmd(), {**NOMINAL, "k0": 8000, "J0": 0.1, "c0": 0.03}, 1200)
+    iv = simulate(dmf_tmd(), {**NOMINAL, "k0": 8000, "J0": 0.1, "c0": 0.03}, 1200,
+                  solver="ivp", **TIGHT)
+    for name in ("Tg", "Tf", "Tf0", "twist"):
+        scale = np.max(np.abs(ex[name]))
+        assert np.max(np.abs(ex[name] - iv[name])) < 1e-7 * scale, name
+    # absolute angles: everything turns at the engine speed on average
+    assert np.allclose(ex.rates.mean(axis=1), 2 * np.pi * 1200 / 60, rtol=1e-3)
+
+
+def test_drive_oscillation_cross_checked():
+    """A drive with its own oscillation (a_g != 0, Eq. 22) through both solvers."""
+    from tvaopt.model import LoadDrive
+    sc = Scenario(drive=LoadDrive(amplitude=2e-4, frequency_ratio=1.0, phase=0.3))
+    ms = ["std_Tg", "ptp_Tg", "std_twist_Tg"]
+    ex, _ = evaluate(dmf(), NOMINAL, [1000, 1600], ms, scenario=sc)
+    iv, _ = evaluate(dmf(), NOMINAL, [1000, 1600], ms, scenario=sc, solver="ivp", **TIGHT)
+    for m in ms:
+        np.testing.assert_allclose(ex[m], iv[m], rtol=1e-6, err_msg=m)

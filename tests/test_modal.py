@@ -1,0 +1,60 @@
+"""Modal analysis against the closed-form 2-DOF result, and Den Hartog's TMD tuning."""
+
+from __future__ import annotations
+
+import numpy as np
+from helpers import NOMINAL, TABLE1_BOUNDS, random_designs
+
+from tvaopt.model import dmf, dmf_tmd
+from tvaopt.solvers import modal_analysis
+
+KV = 1.0e5
+
+
+def closed_form_2dof(k1, Jp, Js, kv=KV):
+    """Roots of Jp Js w^4 - (k1 Js + (k1 + kv) Jp) w^2 + k1 kv = 0 (chain clamped at the drive)."""
+    a = Jp * Js
+    b = -(k1 * Js + (k1 + kv) * Jp)
+    c = k1 * kv
+    disc = np.sqrt(b * b - 4 * a * c)
+    return np.sqrt(np.stack([(-b - disc) / (2 * a), (-b + disc) / (2 * a)], -1)) / (2 * np.pi)
+
+
+def test_undamped_frequencies_match_closed_form():
+    d = random_designs(TABLE1_BOUNDS, 50, 5)
+    res = modal_analysis(dmf(), d)
+    np.testing.assert_allclose(res.undamped_hz, closed_form_2dof(d["k1"], d["Jp"], d["Js"]),
+                               rtol=1e-10)
+
+
+def test_damped_modes_of_nominal_design():
+    res = modal_analysis(dmf(), {**NOMINAL, "c1": 0.0, "cv": 0.0})
+    np.testing.assert_allclose(res.damped_hz, res.undamped_hz, rtol=1e-10)
+    np.testing.assert_allclose(res.damping_ratio, 0.0, atol=1e-10)
+    # nominal DMF: about 13.3 Hz (isolation mode) and 56.8 Hz
+    np.testing.assert_allclose(res.undamped_hz[0], closed_form_2dof(12732, 1.8, 0.9), rtol=1e-10)
+
+
+def test_light_damping_ratio_matches_first_order_estimate():
+    # single-dof check: Jp huge pins the primary; Js on k1 + kv with c1 + cv
+    res = modal_analysis(dmf(), {"k1": 1e4, "c1": 20.0, "Jp": 1e6, "Js": 1.0})
+    wn = np.sqrt(1e4 + KV)
+    zeta = (20.0 + 0.1) / (2 * wn)
+    np.testing.assert_allclose(res.damping_ratio[0, 1], zeta, rtol=1e-4)
+
+
+def test_tmd_tuned_to_third_order_is_an_antiresonance():
+    """Den Hartog: an undamped TMD tuned to the forcing frequency stops its host.
+
+    With sqrt(k0/J0) equal to the 3rd-order frequency and c0 -> 0, the secondary flywheel's
+    steady response, hence Tg, vanishes at that speed.
+    """
+    from tvaopt.solvers import evaluate
+    speed = 1200.0
+    w3 = 3 * 2 * np.pi * speed / 60
+    J0 = 0.1
+    design = {**NOMINAL, "J0": J0, "k0": J0 * w3**2, "c0": 0.0}
+    tuned, _ = evaluate(dmf_tmd(), design, speed, ["std_Tg"], solver="steady")
+    off, _ = evaluate(dmf_tmd(), {**design, "k0": 0.7 * design["k0"]}, speed, ["std_Tg"],
+                      solver="steady")
+    assert tuned["std_Tg"][0, 0] < 1e-9 * off["std_Tg"][0, 0]
