@@ -51,6 +51,7 @@ __all__ = [
     "MDRResult",
     "MDRUndefinedError",
     "analyze",
+    "design",
     "evaluations",
     "indices",
     "sample",
@@ -96,7 +97,8 @@ class MDRResult(dict[str, Any]):
         ]
 
 
-def _design(c: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+def design(c: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """The MDR design from a cut point ``c`` (m,) and Gauss nodes (m, N); see :func:`sample`."""
     m, N = nodes.shape
     X = np.tile(c, (m * N + 1, 1))
     for k in range(m):
@@ -133,7 +135,7 @@ def sample(
     space = parse_problem(problem, where=where)
     N = check_nodes(N, where=where)
     c = space.cut_point(cut_point, where=where)
-    return _design(c, space.gauss(N)[0])
+    return design(c, space.gauss(N)[0])
 
 
 def _check_design(space: InputSpace, X: np.ndarray, N: int | None, cut_point: Any, *,
@@ -150,7 +152,7 @@ def _check_design(space: InputSpace, X: np.ndarray, N: int | None, cut_point: An
                          where=where)
     c = X[0].copy() if cut_point is None else space.cut_point(cut_point, where=where)
     nodes, weights = space.gauss(N)
-    expected = _design(c, nodes)
+    expected = design(c, nodes)
     scale = np.max(np.abs(expected), axis=0)
     bad = np.argwhere(np.abs(X - expected) > _X_RTOL * scale)
     if bad.size:
