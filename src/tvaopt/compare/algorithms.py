@@ -116,10 +116,6 @@ class AlgorithmFactory:
         return self.load()(**kwargs)
 
 
-def _drop_n_obj(n_obj: int, kwargs: dict[str, Any]) -> dict[str, Any]:
-    return kwargs
-
-
 def _nsga3(n_obj: int, kwargs: dict[str, Any]) -> dict[str, Any]:
     kwargs["ref_dirs"] = simplex_points(n_obj, kwargs["pop_size"])
     return kwargs
@@ -169,9 +165,8 @@ ALGORITHMS: dict[str, AlgorithmFactory] = {
     "moead": AlgorithmFactory("moead", lambda: MOEAD, forwarded=frozenset({"repair"}),
                               defaults={"pop_size": 100}, excluded=frozenset({"ref_dirs"}),
                               extra=frozenset({"pop_size"}), prepare=_moead),
-    "random": AlgorithmFactory("random", lambda: RandomSearch, prepare=_drop_n_obj),
-    "weighted_multistart": AlgorithmFactory("weighted_multistart", lambda: WeightedMultistart,
-                                            prepare=_drop_n_obj),
+    "random": AlgorithmFactory("random", lambda: RandomSearch),
+    "weighted_multistart": AlgorithmFactory("weighted_multistart", lambda: WeightedMultistart),
 }
 
 
