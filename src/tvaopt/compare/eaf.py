@@ -78,7 +78,8 @@ def eaf_difference(fronts_a: Sequence[Any], fronts_b: Sequence[Any], *,
     numpy.ndarray
         Rectangles ``(r, 5)``: ``x1, y1, x2, y2, d`` with corners ``(x1, y1)`` and
         ``(x2, y2)`` (``inf`` for unbounded) and ``d`` > 0 where A attains more often than B,
-        < 0 where B does, in units of ``1 / intervals``.
+        < 0 where B does, 0 where equally often; ``d`` counts intervals of the difference in
+        attainment frequency (with equal run counts and the default ``intervals``: runs).
     """
     pa, sa = stack_fronts(fronts_a, where="eaf_difference", max_obj=2)
     pb, sb = stack_fronts(fronts_b, where="eaf_difference", max_obj=2)

@@ -1,0 +1,142 @@
+"""Registry of optimisers: names, parameter checking, reference directions, MOEA/D limits."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+import pytest
+from pymoo.algorithms.moo.moead import MOEAD
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.algorithms.moo.nsga3 import NSGA3
+from pymoo.algorithms.moo.sms import SMSEMOA
+from pymoo.decomposition.pbi import PBI
+
+from tvaopt.compare import (
+    ALGORITHMS,
+    RandomSearch,
+    WeightedMultistart,
+    algorithm_parameters,
+    make_algorithm,
+)
+from tvaopt.compare._refdirs import das_dennis_partitions, simplex_points
+from tvaopt.errors import InputError
+
+HAS_NUMBA = importlib.util.find_spec("numba") is not None
+
+
+def test_registry_names():
+    assert set(ALGORITHMS) == {"nsga2", "paper_ga", "nsga3", "smsemoa", "agemoea2", "moead",
+                               "random", "weighted_multistart"}
+
+
+@pytest.mark.parametrize(("name", "cls"), [("nsga2", NSGA2), ("paper_ga", NSGA2),
+                                           ("nsga3", NSGA3), ("smsemoa", SMSEMOA),
+                                           ("moead", MOEAD), ("random", RandomSearch),
+                                           ("weighted_multistart", WeightedMultistart)])
+def test_builds_each_algorithm(name, cls):
+    assert isinstance(make_algorithm(name, 2), cls)
+
+
+def test_unknown_algorithm_lists_the_allowed_names():
+    with pytest.raises(InputError) as exc:
+        make_algorithm("nsga4", 2)
+    msg = str(exc.value)
+    assert "'nsga4'" in msg
+    for name in ALGORITHMS:
+        assert name in msg
+
+
+def test_typo_in_parameter_is_an_error_naming_the_allowed_ones():
+    # pymoo itself would keep pop_sise silently via **kwargs
+    with pytest.raises(InputError) as exc:
+        make_algorithm("nsga2", 2, pop_sise=50)
+    msg = str(exc.value)
+    assert "pop_sise" in msg and "pop_size" in msg and "n_offsprings" in msg
+
+
+@pytest.mark.parametrize("key", ["seed", "termination", "callback", "evaluator", "verbose"])
+def test_run_keywords_are_not_algorithm_parameters(key):
+    with pytest.raises(InputError):
+        make_algorithm("nsga2", 2, **{key: None})
+
+
+def test_parameters_come_from_the_constructor_signature():
+    params = algorithm_parameters("nsga2")
+    assert {"pop_size", "sampling", "crossover", "mutation", "survival",
+            "n_offsprings", "eliminate_duplicates", "repair"} <= set(params)
+    assert "output" not in params and "seed" not in params
+    assert algorithm_parameters("random") == ("batch_size",)
+    assert "ref_dirs" not in algorithm_parameters("moead")
+    assert "pop_size" in algorithm_parameters("moead")
+
+
+def test_parameters_are_passed_on():
+    algo = make_algorithm("nsga2", 2, pop_size=24, n_offsprings=12)
+    assert algo.pop_size == 24 and algo.n_offsprings == 12
+    assert make_algorithm("paper_ga", 2).pop_size == 100
+    assert make_algorithm("random", 2, batch_size=7).batch_size == 7
+
+
+@pytest.mark.parametrize("bad", [0, 1, 2.5, True, "10"])
+def test_bad_population_size(bad):
+    with pytest.raises(InputError, match="pop_size"):
+        make_algorithm("nsga2", 2, pop_size=bad)
+
+
+def test_nsga3_reference_directions_match_population():
+    algo = make_algorithm("nsga3", 2, pop_size=30)
+    assert algo.ref_dirs.shape == (30, 2) and algo.pop_size == 30
+    np.testing.assert_allclose(algo.ref_dirs.sum(axis=1), 1.0)
+    algo3 = make_algorithm("nsga3", 3, pop_size=15)  # Das-Dennis, 4 partitions
+    assert algo3.ref_dirs.shape == (15, 3)
+
+
+def test_simplex_points_lattice_and_fallback():
+    assert das_dennis_partitions(3, 15) == 4
+    assert das_dennis_partitions(3, 16) is None
+    w = simplex_points(2, 5)
+    np.testing.assert_allclose(np.sort(w[:, 0]), [0.0, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(w.sum(axis=1), 1.0)
+    np.testing.assert_allclose(simplex_points(3, 1), [[1 / 3, 1 / 3, 1 / 3]])
+
+
+def test_moead_neighbourhood_fits_the_population():
+    small = make_algorithm("moead", 2, pop_size=8)
+    assert small.n_neighbors == 8 and len(small.ref_dirs) == 8
+    assert make_algorithm("moead", 2).n_neighbors == 20
+    with pytest.raises(InputError, match="n_neighbors"):
+        make_algorithm("moead", 2, pop_size=10, n_neighbors=11)
+    with pytest.raises(InputError, match="n_neighbors"):
+        make_algorithm("moead", 2, n_neighbors=1)
+
+
+def test_moead_decomposition_by_name():
+    assert isinstance(make_algorithm("moead", 2, decomposition="pbi").decomposition, PBI)
+    with pytest.raises(InputError, match="tchebicheff"):
+        make_algorithm("moead", 2, decomposition="chebyshev")
+
+
+def test_baseline_parameter_values_are_checked():
+    with pytest.raises(InputError, match="method"):
+        make_algorithm("weighted_multistart", 2, method="BFGS")
+    with pytest.raises(InputError, match="scalarization"):
+        make_algorithm("weighted_multistart", 2, scalarization="pbi")
+    with pytest.raises(InputError, match="batch_size"):
+        make_algorithm("random", 2, batch_size=0)
+
+
+def test_single_objective_is_rejected():
+    with pytest.raises(InputError, match="n_obj"):
+        make_algorithm("nsga2", 1)
+
+
+@pytest.mark.skipif(HAS_NUMBA, reason="numba is installed")
+def test_agemoea2_without_numba_says_what_is_missing():
+    with pytest.raises(ImportError, match="numba"):
+        make_algorithm("agemoea2", 2)
+
+
+@pytest.mark.skipif(not HAS_NUMBA, reason="AGE-MOEA-II needs numba")
+def test_agemoea2_with_numba():
+    assert make_algorithm("agemoea2", 2, pop_size=20).pop_size == 20
