@@ -159,7 +159,8 @@ def _check_design(space: InputSpace, X: np.ndarray, N: int | None, cut_point: An
         i, j = (int(v) for v in bad[0])
         raise InputError(
             f"X[{i}, {j}]", float(X[i, j]),
-            f"{expected[i, j]!r}, the point of mdr.sample(problem, N={N}, cut_point={c.tolist()})",
+            f"{float(expected[i, j])!r}, the point of mdr.sample(problem, N={N}, "
+            f"cut_point={c.tolist()})",
             where=where,
         )
     return N, c, weights
@@ -293,7 +294,8 @@ def indices(
     mean = F_c * np.prod(alpha / F_c, axis=0)
     result = MDRResult(
         names=list(space.names), output_names=list(output_names), S1=S1, ST=ST, alpha=alpha,
-        beta=beta, V=V, F_c=F_c, mean=mean, var=mean**2 * total, constant=constant,
+        beta=beta, V=V, F_c=F_c, mean=mean, var=np.where(constant, 0.0, mean**2 * total),
+        constant=constant,
         evaluations=m * N + 1, N=N, cut_point=c,
     )
     if higher_order is not None:
