@@ -20,6 +20,7 @@ Conventions
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import comb
 
 import numpy as np
 from scipy.stats import mannwhitneyu
@@ -31,6 +32,18 @@ from tvaopt.errors import unknown_name
 
 #: Whether a larger value of the indicator is better.
 HIGHER_IS_BETTER = {"hv": True, "igd_plus": False}
+
+
+def smallest_p_value(n: int, m: int) -> float:
+    """The smallest two-sided exact rank-sum p-value of samples of sizes ``n`` and ``m``.
+
+    .. math:: p_{\min} = 2 / \binom{n + m}{n}
+
+    With 5 runs per algorithm it is 2/252 = 0.0079, so after Holm over ``k`` comparisons no
+    difference can be significant at alpha = 0.05 once ``k >= 7`` (fewer with ties): plan the
+    number of seeds for the number of comparisons.
+    """
+    return min(1.0, 2.0 / comb(n + m, n))
 
 
 def quantile(values: np.ndarray, q: float) -> float:

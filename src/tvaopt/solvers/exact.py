@@ -39,7 +39,8 @@ def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     A[:, n:, :n] = -Minv @ system.K
     A[:, n:, n:] = -Minv @ system.C
     lam, V = np.linalg.eig(A)
-    cond = np.linalg.cond(V)
+    with np.errstate(over="ignore", invalid="ignore"):  # an inf condition is a failed design
+        cond = np.linalg.cond(V)
     ok = np.isfinite(cond) & (cond < MAX_EIGVEC_CONDITION)
     Vs = np.where(ok[:, None, None], V, np.eye(2 * n))
     Vinv = np.linalg.inv(Vs)

@@ -117,7 +117,11 @@ class _Design:
             f[self.engine_idx] += Te
             dz = np.concatenate([v, f / self.J])
         dev = self.signal(t, z[:2 * n]) - self.y0
-        return np.concatenate([dz, dev, dev**2])
+        out = np.concatenate([dz, dev, dev**2])
+        if not np.all(np.isfinite(out)):
+            raise SimulationError(f"the equations of motion gave a non-finite value at t = "
+                                  f"{t:.6g} s (a coupling torque or a state overflowed)")
+        return out
 
 
 def _integrate(d: _Design, scenario: Scenario, t_eval: np.ndarray | None, dense: bool,
@@ -177,9 +181,10 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
     p_all = model.resolve(params)
     B, S, K = next(iter(p_all.values())).shape[0], omega.size, len(signals)
     system = model.assemble(p_all) if model.is_linear else None
-    lin = system if system is not None else model.linearised().assemble(
-        {k: p_all[k] for k in model.linearised().parameter_names})
-    lam = eigen(lin)[0]
+    if extrema:  # the grid must resolve the fastest mode of the (linearised) system
+        lin = system if system is not None else model.linearised().assemble(
+            {k: p_all[k] for k in model.linearised().parameter_names})
+        lam = eigen(lin)[0]
     t0, t1 = scenario.t_start, scenario.t_end
     keys = ["mean", "std"] + (["max", "min"] if extrema else [])
     out = {k: np.full((B, S, K), np.nan) for k in keys}

@@ -1,0 +1,128 @@
+"""Bad input gets a clear error naming the field and the value."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import NOMINAL
+
+from tvaopt.errors import InputError, SimulationError
+from tvaopt.model import EngineOrder, LoadDrive, dmf
+from tvaopt.scenario import Scenario
+from tvaopt.solvers import evaluate, simulate
+
+
+@pytest.mark.parametrize(("change", "field", "value"), [
+    ({"Jp": 0.0}, "Jp", "0.0"),
+    ({"Js": -0.5}, "Js", "-0.5"),
+    ({"k1": -1.0}, "k1", "-1.0"),
+    ({"c1": -3.0}, "c1", "-3.0"),
+    ({"c1": float("nan")}, "c1", "nan"),
+    ({"k1": float("inf")}, "k1", "inf"),
+    ({"kv": -1.0}, "kv", "-1.0"),
+    ({"Jq": 1.0}, "parameter", "Jq"),
+    ({"k1": "soft"}, "k1", "soft"),
+])
+def test_bad_parameters(change, field, value):
+    with pytest.raises(InputError) as exc:
+        evaluate(dmf(), {**NOMINAL, **change}, 1000, ["std_Tg"])
+    msg = str(exc.value)
+    assert field in msg and value in msg and "allowed" in msg
+
+
+def test_bad_value_inside_a_batch_is_named():
+    with pytest.raises(InputError, match=r"Jp = -0\.1"):
+        evaluate(dmf(), {**NOMINAL, "Jp": np.array([1.0, -0.1, 2.0])}, 1000, ["std_Tg"])
+
+
+def test_missing_parameter():
+    with pytest.raises(InputError, match="parameter = 'Js'"):
+        evaluate(dmf(), {"k1": 1e4, "c1": 1.0, "Jp": 1.0}, 1000, ["std_Tg"])
+
+
+@pytest.mark.parametrize("speed", [0.0, -800.0, float("nan"), [800, -1]])
+def test_bad_speed(speed):
+    with pytest.raises(InputError, match="speed"):
+        evaluate(dmf(), NOMINAL, speed, ["std_Tg"])
+
+
+def test_unknown_signal_and_measure_and_solver():
+    with pytest.raises(InputError, match=r"measure = 'std_Tq'.*std_Tg"):
+        evaluate(dmf(), NOMINAL, 1000, ["std_Tq"])
+    with pytest.raises(InputError, match=r"measure = 'std_Tf0'"):
+        evaluate(dmf(), NOMINAL, 1000, ["std_Tf0"])
+    with pytest.raises(InputError, match=r"solver = 'rk4'.*exact, ivp, steady"):
+        evaluate(dmf(), NOMINAL, 1000, ["std_Tg"], solver="rk4")
+    with pytest.raises(InputError, match=r"signal = 'Tx'"):
+        simulate(dmf(), NOMINAL, 1000, signals=["Tx"])
+    with pytest.raises(InputError, match=r"method = 'Euler'"):
+        evaluate(dmf(), NOMINAL, 1000, ["std_Tg"], solver="ivp", method="Euler")
+    with pytest.raises(InputError, match=r"option = 'rtl'"):
+        evaluate(dmf(), NOMINAL, 1000, ["std_Tg"], solver="ivp", rtl=1e-6)
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"t_end": 0.0}, "t_end"),
+    ({"t_end": -1.0}, "t_end"),
+    ({"t_end": float("nan")}, "t_end"),
+    ({"t_start": 0.7}, "t_start"),
+    ({"t_start": -0.1}, "t_start"),
+    ({"response": "periodic"}, "response"),
+    ({"sample_rate": 0.0}, "sample_rate"),
+])
+def test_bad_scenario(kwargs, field):
+    with pytest.raises(InputError, match=field):
+        Scenario(**kwargs)
+
+
+def test_bad_excitation():
+    with pytest.raises(InputError, match="order"):
+        EngineOrder(order=0.0)
+    with pytest.raises(InputError, match="amplitude"):
+        EngineOrder(amplitude=float("nan"))
+    with pytest.raises(InputError, match="speed_ratio"):
+        LoadDrive(speed_ratio=-1.0)
+    with pytest.raises(InputError, match=r"option = 'tend'"):
+        Scenario.from_dict({"tend": 1.0})
+
+
+def test_ivp_failure_raises_with_solver_message(monkeypatch):
+    import tvaopt.solvers.ivp as ivp_mod
+
+    real = ivp_mod.solve_ivp
+
+    def failing(*args, **kwargs):
+        sol = real(*args, **kwargs)
+        sol.success, sol.message = False, "Required step size is less than spacing between numbers."
+        return sol
+
+    monkeypatch.setattr(ivp_mod, "solve_ivp", failing)
+    with pytest.raises(SimulationError,
+                       match=r"design 0 at 800 rpm: solve_ivp \(RK45\) failed: Required step"):
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="ivp")
+    vals, ok = evaluate(dmf(), NOMINAL, [800], ["std_Tg"], solver="ivp", errors="nan")
+    assert not ok[0] and np.isnan(vals["std_Tg"][0, 0])
+
+
+def test_non_finite_dynamics_raise():
+    """A coupling that breaks (infinite torque past a twist) is a failure, not a number."""
+    from dataclasses import dataclass
+
+    from tvaopt.model import Coupling, Drivetrain
+
+    @dataclass(frozen=True)
+    class Breaking(Coupling):
+        linear = False
+
+        def torque(self, params, twist, rate):
+            t = params[self.k] * twist + params[self.c] * rate
+            return np.where(np.abs(twist) > 0.03, np.inf, t)
+
+    base = dmf()
+    model = Drivetrain("breaking", base.inertias,
+                       (Breaking("Tf", "p", "s", "k1", "c1"), base.couplings[1]), "p",
+                       base.defaults, base.aliases)
+    with pytest.raises(SimulationError, match=r"design 0 at 800 rpm: .*non-finite value at t"):
+        evaluate(model, NOMINAL, 800, ["std_Tg"], solver="ivp")
+    vals, ok = evaluate(model, NOMINAL, [800, 1000], ["std_Tg"], solver="ivp", errors="nan")
+    assert not ok[0] and np.isnan(vals["std_Tg"][0, 0])
