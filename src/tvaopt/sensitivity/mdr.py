@@ -57,8 +57,8 @@ __all__ = [
     "sample",
 ]
 
-#: An output is constant (zero variance) when every univariate cut has a relative standard
-#: deviation ``sqrt(V_k)`` at or below this.
+#: A univariate cut whose relative standard deviation ``sqrt(V_k)`` is at or below this is flat
+#: (``V_k = 0``, its input gets zero indices); an output with every cut flat is constant.
 CONSTANT_RTOL = 1e-12
 #: ``F(c)`` or ``alpha_k`` count as zero when ``|.| <= ZERO_TOL * max|Y|`` of that output.
 ZERO_TOL = 1e-6
@@ -277,9 +277,11 @@ def indices(
             where=where)
     # V_k = beta_k / alpha_k^2 - 1, in a form without cancellation (the weights sum to 1).
     V = np.einsum("kl,klj->kj", weights, (cuts / alpha[:, None, :] - 1.0) ** 2)
+    # A cut flat to rounding (e.g. an input the output does not depend on) has V_k = 0 exactly.
+    V[V <= CONSTANT_RTOL**2] = 0.0
     log_prod = np.sum(np.log1p(V), axis=0)
     total = np.expm1(log_prod)  # prod(1 + V_k) - 1 = Var / E^2 of the Eq. 7 approximation
-    constant = np.all(V <= CONSTANT_RTOL**2, axis=0)
+    constant = np.all(V == 0.0, axis=0)
     if on_constant == "raise" and np.any(constant):
         j = int(np.argmax(constant))
         raise MDRUndefinedError(
