@@ -134,6 +134,7 @@ def test_non_physical_nodes_are_an_error_naming_the_input():
     (dict(cov=0.0), "cov"),
     (dict(cov=-0.1), "cov"),
     (dict(sd={"J0": 1.0}), "sd"),
+    (dict(sd={"Jp": 1.0}, dist="unif"), "sd"),
     (dict(N=1), "N"),
     (dict(measures="prod"), "measures"),
     (dict(cut_point="median"), "cut_point"),

@@ -102,7 +102,9 @@ def test_mixed_distributions_and_several_outputs():
                "bounds": [[2.0, 0.3], [1.0, 4.0], [0.5, 0.1]], "dists": ["norm", "unif", "lognorm"]}
     X = mdr.sample(problem, 12)
     Y = np.column_stack([X[:, 0] ** 2 * X[:, 1], X[:, 1] * np.exp(X[:, 2]), np.full(len(X), 3.0)])
-    S = mdr.analyze(problem, X, Y, output_names=["F1", "F2", "F3"])
+    S = mdr.analyze(problem, X, Y, output_names=["F1", "F2", "F3"], higher_order=2)
+    assert S["S2"].shape == (3, 3, 3) and S["S_higher"][("a", "b")].shape == (3,)
+    np.testing.assert_array_equal(S["S2"][0, 1], S["S_higher"][("a", "b")])
     assert S["S1"].shape == S["ST"].shape == S["alpha"].shape == (3, 3)
     assert S["F_c"].shape == S["constant"].shape == (3,)
     # F1 = a^2 b: a normal, b uniform

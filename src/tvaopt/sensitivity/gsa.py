@@ -146,6 +146,9 @@ def salib_problem_about(
     names = list(problem.var_names)
     d = _design_vector(problem, design, where=where)
     if dist == "unif":
+        if sd is not None:
+            raise InputError("sd", dict(sd), "None for dist='unif' (the bounds are xl, xu)",
+                             where=where)
         xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
         bounds = [[float(lo), float(hi)] for lo, hi in zip(xl, xu, strict=True)]
     else:

@@ -106,7 +106,8 @@ def plot_indices(
     ax.set_xticks(x, [str(g) for g in groups])
     ax.set_xlabel("design parameter" if group_by == "parameter" else "functional")
     ax.set_ylabel({"ST": "total index $S^T$", "S1": "first-order index $S_1$"}.get(index, index))
-    ax.set_ylim(0.0, max(1.0, float(np.max(table)) * 1.05))
+    # Sobol' estimates can fall slightly below 0 or above 1: keep them visible.
+    ax.set_ylim(min(0.0, float(np.min(table)) * 1.05), max(1.0, float(np.max(table)) * 1.05))
     ax.legend(fontsize="small", ncols=min(len(bars), 6))
     if title:
         ax.set_title(title)
