@@ -77,3 +77,19 @@ def test_bad_arguments(kwargs, field):
 def test_problem_must_be_a_pymoo_problem():
     with pytest.raises(InputError, match="problem"):
         run_one(lambda x: x, "nsga2", {}, 0, 10)
+
+
+def test_three_objectives_end_to_end():
+    from tvaopt.compare import best_algorithms, score_runs, summarise
+
+    problem = get_problem("dtlz2", n_var=5, n_obj=3)
+    records = [run_one(problem, name, params, seed, 150, problem_name="dtlz2")
+               for name, params in (("nsga3", {"pop_size": 15}), ("moead", {"pop_size": 15}),
+                                    ("random", {"batch_size": 50}))
+               for seed in (0, 1)]
+    assert all(r.F.shape[1] == 3 and r.history[-1][0] == 150 for r in records)
+    table = score_runs(records)
+    assert len(table.spaces["dtlz2"].ideal) == 3
+    rows = summarise(table)
+    assert len(rows) == 3 and all(0.0 <= r.hv_median <= 1.1 ** 3 for r in rows)
+    assert best_algorithms(table)[0].algorithm in {"nsga3", "moead", "random"}

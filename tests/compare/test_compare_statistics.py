@@ -19,7 +19,7 @@ from tvaopt.compare import (
     summarise,
     vargha_delaney_a12,
 )
-from tvaopt.compare.statistics import a12_magnitude, quantile
+from tvaopt.compare.statistics import a12_magnitude, quantile, smallest_p_value
 from tvaopt.errors import InputError
 
 
@@ -65,6 +65,7 @@ def test_vargha_delaney():
 def test_rank_sum_test():
     u, p = rank_sum_test(np.arange(6, 11), np.arange(1, 6))
     assert u == 25.0 and p == pytest.approx(2 / 252)  # exact: 2 of C(10, 5) orderings
+    assert smallest_p_value(5, 5) == pytest.approx(p)
     assert rank_sum_test(np.ones(5), np.ones(5)) == (12.5, 1.0)
     x = np.array([0.3, 0.1, 0.7, 0.5, 0.2])
     assert rank_sum_test(x, x)[1] == pytest.approx(1.0)

@@ -47,6 +47,7 @@ from tvaopt.compare.statistics import (
     compare_to_baseline,
     holm,
     rank_sum_test,
+    smallest_p_value,
     summarise,
     vargha_delaney_a12,
 )
@@ -88,6 +89,7 @@ __all__ = [
     "run_baseline",
     "run_one",
     "score_runs",
+    "smallest_p_value",
     "summarise",
     "vargha_delaney_a12",
 ]

@@ -170,9 +170,11 @@ class WeightedMultistart(Baseline):
             raise unknown_name("method", method, methods, where=where)
         if scalarization not in SCALARIZATIONS:
             raise unknown_name("scalarization", scalarization, SCALARIZATIONS, where=where)
-        if not (isinstance(fd_step, float | int) and 0.0 < fd_step <= 0.1):
+        if isinstance(fd_step, bool) or not (isinstance(fd_step, float | int)
+                                             and 0.0 < fd_step <= 0.1):
             raise InputError("fd_step", fd_step, "a real number in (0, 0.1]", where=where)
-        if not (isinstance(penalty, float | int) and np.isfinite(penalty) and penalty >= 0):
+        if isinstance(penalty, bool) or not (isinstance(penalty, float | int)
+                                             and np.isfinite(penalty) and penalty >= 0):
             raise InputError("penalty", penalty, "a finite real number >= 0", where=where)
         self.method = method
         self.scalarization = scalarization

@@ -140,15 +140,15 @@ def plot_eaf_difference(fronts_a: Sequence[Any], fronts_b: Sequence[Any], *,
     matplotlib.figure.Figure
         Two axes, each with one :class:`~matplotlib.collections.PatchCollection` and two lines.
     """
-    rects = eaf_difference(fronts_a, fronts_b, intervals=intervals)
+    rects = eaf_difference(fronts_a, fronts_b, intervals=intervals).reshape(-1, 5)
     med_a, med_b = median_attainment_surface(fronts_a), median_attainment_surface(fronts_b)
     lo, hi = _limits([np.vstack([np.asarray(F, dtype=float) for F in fronts_a]),
                       np.vstack([np.asarray(F, dtype=float) for F in fronts_b])])
-    top = max(1.0, float(np.max(np.abs(rects[:, 4])))) if len(rects) else 1.0
+    top = max([1.0, *np.abs(rects[:, 4])])
     fig = Figure(figsize=(10, 4.4), layout="constrained")
     axes = fig.subplots(1, 2, sharex=True, sharey=True)
     for ax, sign, name in ((axes[0], 1.0, names[0]), (axes[1], -1.0, names[1])):
-        sel = rects[sign * rects[:, 4] > 0] if len(rects) else rects
+        sel = rects[sign * rects[:, 4] > 0]
         x1, x2 = np.clip(sel[:, 0], lo[0], hi[0]), np.clip(sel[:, 2], lo[0], hi[0])
         y1, y2 = np.clip(sel[:, 1], lo[1], hi[1]), np.clip(sel[:, 3], lo[1], hi[1])
         patches = [Rectangle((min(a, b), min(c, d)), abs(b - a), abs(d - c))

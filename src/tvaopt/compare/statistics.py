@@ -37,7 +37,7 @@ HIGHER_IS_BETTER = {"hv": True, "igd_plus": False}
 def smallest_p_value(n: int, m: int) -> float:
     """The smallest two-sided exact rank-sum p-value of samples of sizes ``n`` and ``m``.
 
-    .. math:: p_{\min} = 2 / \binom{n + m}{n}
+    .. math:: p_{\\min} = 2 / \\binom{n + m}{n}
 
     With 5 runs per algorithm it is 2/252 = 0.0079, so after Holm over ``k`` comparisons no
     difference can be significant at alpha = 0.05 once ``k >= 7`` (fewer with ties): plan the
