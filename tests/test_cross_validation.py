@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
 
+from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
 from tvaopt.model import dmf, dmf_tmd
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, simulate

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import NOMINAL
 
+from helpers import NOMINAL
 from tvaopt.errors import InputError, SimulationError
 from tvaopt.model import EngineOrder, LoadDrive, dmf
 from tvaopt.scenario import Scenario

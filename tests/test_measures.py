@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import NOMINAL, TABLE1_BOUNDS, random_designs
 
+from helpers import NOMINAL, TABLE1_BOUNDS, random_designs
 from tvaopt.measures import measure_names, parse_measure, speed_integral
 from tvaopt.model import dmf, dmf_tmd
 from tvaopt.scenario import Scenario

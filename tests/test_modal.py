@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from helpers import NOMINAL, TABLE1_BOUNDS, random_designs
 
+from helpers import NOMINAL, TABLE1_BOUNDS, random_designs
 from tvaopt.model import dmf, dmf_tmd
 from tvaopt.solvers import modal_analysis
 

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from helpers import NOMINAL
 
+from helpers import NOMINAL
 from tvaopt.model import DRIVE, Coupling, Drivetrain, TwoStageCoupling, dmf, dmf_tmd, tmf
 from tvaopt.solvers import evaluate
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import NOMINAL, TABLE2
 
+from helpers import NOMINAL, TABLE2
 from tvaopt.model import dmf
 from tvaopt.solvers import evaluate
 

@@ -7,4 +7,14 @@ docstrings are the paper's.
 
 from __future__ import annotations
 
+from tvaopt.errors import InputError, SimulationError, TvaoptError
+from tvaopt.model import MODELS, dmf, dmf_tmd, get_model, tmf
+from tvaopt.scenario import Scenario
+from tvaopt.solvers import evaluate, modal_analysis, simulate
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "MODELS", "InputError", "Scenario", "SimulationError", "TvaoptError", "__version__",
+    "dmf", "dmf_tmd", "evaluate", "get_model", "modal_analysis", "simulate", "tmf",
+]

@@ -85,3 +85,13 @@ def format_table2(rows: list[dict[str, Any]]) -> str:
                      f"{100 * r['rel_diff_min']:+.1f}% | {r['nom_std_Tg']:.1f} | "
                      f"{r['paper_nom_std_Tg']} | {100 * r['rel_diff_nominal']:+.1f}% |")
     return "\n".join(lines)
+
+
+def main() -> None:
+    """Print the Table 2 reproduction (``python -m tvaopt.paper``)."""
+    print("Table 2 (DMF, std(Tg) of the paper's designs), default transient scenario:")
+    print(format_table2(table2_reproduction()))
+
+
+if __name__ == "__main__":
+    main()

@@ -136,8 +136,8 @@ def candidates(grid: np.ndarray) -> np.ndarray:
     Rows with fewer qualifying maxima repeat their best index, so the shape is fixed.
     """
     g = grid
-    left = np.concatenate([np.full(g.shape[:-1] + (1,), -np.inf), g[..., :-1]], -1)
-    right = np.concatenate([g[..., 1:], np.full(g.shape[:-1] + (1,), -np.inf)], -1)
+    left = np.concatenate([np.full((*g.shape[:-1], 1), -np.inf), g[..., :-1]], -1)
+    right = np.concatenate([g[..., 1:], np.full((*g.shape[:-1], 1), -np.inf)], -1)
     gmax = g.max(-1, keepdims=True)
     margin = CANDIDATE_MARGIN * (gmax - g.min(-1, keepdims=True))
     keep = (g >= left) & (g >= right) & (g >= gmax - margin)
