@@ -31,7 +31,7 @@ def test_damped_modes_of_nominal_design():
     res = modal_analysis(dmf(), {**NOMINAL, "c1": 0.0, "cv": 0.0})
     np.testing.assert_allclose(res.damped_hz, res.undamped_hz, rtol=1e-10)
     np.testing.assert_allclose(res.damping_ratio, 0.0, atol=1e-10)
-    # nominal DMF: about 13.3 Hz (isolation mode) and 56.8 Hz
+    # nominal DMF: 12.6 Hz (isolation mode) and 56.5 Hz
     np.testing.assert_allclose(res.undamped_hz[0], closed_form_2dof(12732, 1.8, 0.9), rtol=1e-10)
 
 
