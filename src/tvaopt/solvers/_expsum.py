@@ -56,12 +56,13 @@ class ExpSum:
     def window_moments(self, t0: float, t1: float) -> tuple[np.ndarray, np.ndarray]:
         """Exact mean and standard deviation over :math:`[t_0, t_1]`, each (R, K)."""
         T = t1 - t0
-        mu = np.broadcast_to(self.mu, self.z.shape)
+        mu = self.mu  # (R, 1, P) or (R, K, P): the pair terms are computed once per row
         e1 = np.exp(mu * t0) * phi1(mu * T)  # (1/T) * integral of e^{mu t}
         mean = np.real(np.sum(self.z * e1, axis=-1))
         pair = mu[..., :, None] + mu[..., None, :]
-        e2 = np.exp(pair * t0) * phi1(pair * T)
-        msq = np.real(np.einsum("rkp,rkq,rkpq->rk", self.z, self.z, e2))
+        e2 = np.exp(pair * t0) * phi1(pair * T)  # (R, 1 or K, P, P)
+        msq = np.real(np.einsum("rkp,rkq,rkpq->rk", self.z, self.z,
+                                np.broadcast_to(e2, (*self.z.shape, self.z.shape[-1]))))
         var = msq - mean**2
         # var >= 0 mathematically; the closed form can come out at -1e-16 * msq by rounding
         var = np.where(var < 0, 0.0, var)

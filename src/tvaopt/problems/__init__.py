@@ -1,0 +1,158 @@
+"""Absorber design problems: problem files -> pymoo Problems (:func:`load_problem`).
+
+Problem files are TOML (:mod:`.spec`), found by name in the search path: the folders in the
+``TVAOPT_PROBLEMS`` environment variable (``os.pathsep``-separated), then the repository's
+``problems/`` folder.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from tvaopt.errors import InputError, pop_options
+from tvaopt.problems.absorber import FAILED_OBJECTIVE, AbsorberProblem
+from tvaopt.problems.spec import (
+    ProblemSpec,
+    Variable,
+    constraint_from_dict,
+    load_spec,
+    parse_speeds,
+)
+from tvaopt.scenario import Scenario
+
+__all__ = ["FAILED_OBJECTIVE", "OVERRIDES", "AbsorberProblem", "ProblemSpec", "list_problems",
+           "load_problem", "problem_dirs", "resolve_problem_path"]
+
+OVERRIDES = ("speed", "speeds", "objectives", "response", "t_end", "t_start", "solver",
+             "bounds", "constraints", "solver_options", "elementwise_runner", "scenario",
+             "quadrature", "parameters")
+
+
+def problem_dirs() -> list[Path]:
+    """Folders searched for problem files, in order."""
+    dirs = [Path(p) for p in os.environ.get("TVAOPT_PROBLEMS", "").split(os.pathsep) if p]
+    repo = Path(__file__).resolve().parents[3] / "problems"
+    return [*dirs, repo]
+
+
+def list_problems() -> dict[str, Path]:
+    """Problem names and files in the search path (first found wins)."""
+    found: dict[str, Path] = {}
+    for d in problem_dirs():
+        if d.is_dir():
+            for f in sorted(d.glob("*.toml")):
+                found.setdefault(f.stem, f)
+    return found
+
+
+def resolve_problem_path(name_or_path: str | os.PathLike[str]) -> Path:
+    """The file of a problem given by name or path."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise InputError("problem file", str(p), "an existing .toml file")
+        return p
+    known = list_problems()
+    if str(name_or_path) not in known:
+        raise InputError("problem", str(name_or_path), "a problem file path or one of "
+                         + ", ".join(sorted(known)))
+    return known[str(name_or_path)]
+
+
+def load_problem(name_or_path: str | os.PathLike[str] | ProblemSpec, **overrides: Any
+                 ) -> AbsorberProblem:
+    """A pymoo Problem for an absorber design problem.
+
+    Parameters
+    ----------
+    name_or_path : str, path or ProblemSpec
+        ``"dmf"``, ``"dmf_tmd"``, ``"dmf_range"``, ``"dmf_tmd_range"``, or a problem file.
+    **overrides
+        ``speed`` [rpm] (prescribed-speed problems; required when the file gives none),
+        ``speeds`` (range problems: a list or ``{start, stop, step}``), ``objectives`` (any
+        measure names), ``response`` ("transient" | "steady"), ``t_end``, ``t_start`` [s],
+        ``scenario`` (a table of :class:`~tvaopt.scenario.Scenario` fields), ``solver``
+        ("exact" | "ivp" | "steady"), ``solver_options`` (e.g. rtol for ivp),
+        ``elementwise_runner`` (pymoo runner for the ivp path), ``bounds``
+        (``{name: (lower, upper)}``), ``constraints`` (list of ``{name, sum | measure, max,
+        min}``, added to the file's), ``parameters`` (fixed model parameters),
+        ``quadrature``.
+
+    Returns
+    -------
+    AbsorberProblem
+    """
+    opts = dict(overrides)
+    pop_options(opts, OVERRIDES, where="load_problem")
+    if isinstance(name_or_path, ProblemSpec):
+        spec = name_or_path
+    else:
+        spec = load_spec(resolve_problem_path(name_or_path))
+    where = f"{spec.name} overrides"
+    changes: dict[str, Any] = {}
+    if "speed" in opts:
+        changes["speed"] = _speed(opts["speed"], where)
+    if "speeds" in opts:
+        changes["speeds"] = parse_speeds(opts["speeds"], where)
+    if "objectives" in opts:
+        obj = opts["objectives"]
+        if isinstance(obj, str) or not isinstance(obj, Sequence):
+            raise InputError("objectives", obj, "a list of measure names", where=where)
+        changes["objectives"] = tuple(obj)
+    scen = spec.scenario.to_dict()
+    if "scenario" in opts:
+        if not isinstance(opts["scenario"], Mapping):
+            raise InputError("scenario", opts["scenario"], "a table of scenario fields",
+                             where=where)
+        scen.update(opts["scenario"])
+    for k in ("response", "t_end", "t_start"):
+        if k in opts:
+            scen[k] = opts[k]
+    changes["scenario"] = Scenario.from_dict(scen, where=f"{where}: scenario")
+    for k in ("solver", "quadrature"):
+        if k in opts:
+            changes[k] = opts[k]
+    if "parameters" in opts:
+        changes["parameters"] = {**spec.parameters, **opts["parameters"]}
+    if "bounds" in opts:
+        changes["variables"] = _bounds(spec, opts["bounds"], where)
+    if "constraints" in opts:
+        extra = opts["constraints"]
+        if not isinstance(extra, Sequence) or isinstance(extra, str):
+            raise InputError("constraints", extra, "a list of constraint tables", where=where)
+        changes["constraints"] = spec.constraints + tuple(
+            constraint_from_dict(c, f"{where}: constraints[{i}]") for i, c in enumerate(extra))
+    spec = spec.with_overrides(where, **changes)
+    if spec.kind == "prescribed" and spec.speed is None:
+        raise InputError("speed", None, "an engine speed [rpm] for the prescribed-speed problem "
+                         f"{spec.name!r}, e.g. load_problem({spec.name!r}, speed=1400)")
+    return AbsorberProblem(spec, solver_options=opts.get("solver_options"),
+                           elementwise_runner=opts.get("elementwise_runner"))
+
+
+def _speed(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0 \
+            or value == float("inf"):
+        raise InputError("speed", value, "an engine speed > 0 [rpm]", where=where)
+    return float(value)
+
+
+def _bounds(spec: ProblemSpec, bounds: Any, where: str) -> tuple[Variable, ...]:
+    if not isinstance(bounds, Mapping):
+        raise InputError("bounds", bounds, "{variable: (lower, upper)}", where=where)
+    names = spec.var_names
+    for k in bounds:
+        if k not in names:
+            raise InputError("bounds", k, "one of " + ", ".join(names), where=where)
+    out = []
+    for v in spec.variables:
+        if v.name in bounds:
+            b = bounds[v.name]
+            if not isinstance(b, Sequence) or len(b) != 2:
+                raise InputError(f"bounds.{v.name}", b, "(lower, upper)", where=where)
+            v = Variable(v.name, v.unit, float(b[0]), float(b[1]), v.nominal, v.description)
+        out.append(v)
+    return tuple(out)

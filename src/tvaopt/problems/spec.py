@@ -1,0 +1,361 @@
+"""Problem definitions: TOML files in ``problems/``, parsed and validated into a spec.
+
+A file names the model, the design variables (units, bounds, nominal values from the paper's
+tables), the speed setting (``kind = "prescribed"``: one speed given at load time; ``kind =
+"range"``: a speed grid, objectives integrated over it, Eq. 44), the scenario, objectives,
+constraints and named designs. A new absorber or new bounds is a new file, no code::
+
+    version = 1
+    name = "dmf"
+    model = "dmf"
+    kind = "prescribed"
+    objectives = ["std_Tg", "std_Tf"]
+
+    [[variables]]
+    name = "k1"
+    unit = "N m/rad"
+    lower = 10312.0
+    upper = 26242.0
+    nominal = 12732.0
+
+    [[constraints]]          # optional: a sum of variables, or a measure, with max and/or min
+    name = "total_inertia"
+    sum = ["Jp", "Js"]
+    max = 4.0
+
+    [designs.nominal]        # optional named designs
+    k1 = 12732.0
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt.errors import InputError, unknown_name
+from tvaopt.measures import QUADRATURES, measure_names, parse_measure
+from tvaopt.model import MODELS, get_model
+from tvaopt.model.network import Drivetrain
+from tvaopt.scenario import Scenario
+from tvaopt.solvers import SOLVERS
+
+SPEC_VERSION = 1
+KINDS = ("prescribed", "range")
+TOP_KEYS = ("version", "name", "description", "model", "kind", "speed", "speeds",
+            "quadrature", "scenario", "solver", "objectives", "parameters", "variables",
+            "constraints", "designs")
+VARIABLE_KEYS = ("name", "unit", "lower", "upper", "nominal", "description")
+CONSTRAINT_KEYS = ("name", "sum", "measure", "max", "min", "unit")
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable: a model parameter with bounds [its unit]."""
+
+    name: str
+    unit: str
+    lower: float
+    upper: float
+    nominal: float | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``min <= value <= max`` for a sum of variables or a measure (max over the speeds)."""
+
+    name: str
+    sum: tuple[str, ...] = ()
+    measure: str | None = None
+    max: float | None = None
+    min: float | None = None
+    unit: str = ""
+
+    @property
+    def n_rows(self) -> int:
+        """Number of pymoo inequality rows (one per given limit)."""
+        return int(self.max is not None) + int(self.min is not None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (metadata)."""
+        d: dict[str, Any] = {"name": self.name}
+        if self.sum:
+            d["sum"] = list(self.sum)
+        if self.measure:
+            d["measure"] = self.measure
+        for k in ("max", "min"):
+            if getattr(self, k) is not None:
+                d[k] = getattr(self, k)
+        return d
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """A validated problem definition (see the module docstring)."""
+
+    name: str
+    model_name: str
+    kind: str
+    variables: tuple[Variable, ...]
+    objectives: tuple[str, ...] = ("std_Tg", "std_Tf")
+    scenario: Scenario = field(default_factory=Scenario)
+    speed: float | None = None
+    speeds: tuple[float, ...] | None = None
+    quadrature: str = "trapezoid"
+    solver: str = "exact"
+    parameters: Mapping[str, float] = field(default_factory=dict)
+    constraints: tuple[Constraint, ...] = ()
+    designs: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    description: str = ""
+    source: str = ""
+
+    @property
+    def model(self) -> Drivetrain:
+        """The drivetrain model."""
+        return get_model(self.model_name)
+
+    @property
+    def var_names(self) -> list[str]:
+        """Design variable names, in column order."""
+        return [v.name for v in self.variables]
+
+    def with_overrides(self, where: str, **changes: Any) -> ProblemSpec:
+        """A copy with some fields changed, validated again."""
+        spec = replace(self, **changes)
+        validate(spec, where)
+        return spec
+
+
+def _num(value: Any, key: str, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(key, value, "a number", where=where)
+    if not np.isfinite(value):
+        raise InputError(key, value, "a finite number", where=where)
+    return float(value)
+
+
+def _str(value: Any, key: str, where: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise InputError(key, value, "a non-empty string", where=where)
+    return value
+
+
+def _check_keys(table: Any, allowed: Sequence[str], where: str) -> dict[str, Any]:
+    if not isinstance(table, Mapping):
+        raise InputError("table", table, "a TOML table", where=where)
+    for key in table:
+        if key not in allowed:
+            raise unknown_name("key", key, allowed, where=where)
+    return dict(table)
+
+
+def parse_speeds(value: Any, where: str, key: str = "speeds") -> tuple[float, ...]:
+    """A speed grid [rpm] from a list or ``{start, stop, step}`` (``stop`` included)."""
+    if isinstance(value, Mapping):
+        t = _check_keys(value, ("start", "stop", "step"), f"{where}: {key}")
+        for k in ("start", "stop", "step"):
+            if k not in t:
+                raise InputError(f"{key}.{k}", None, "start, stop and step [rpm]", where=where)
+        start, stop, step = (_num(t[k], f"{key}.{k}", where) for k in ("start", "stop", "step"))
+        if step <= 0 or stop <= start:
+            raise InputError(key, dict(t), "start < stop and step > 0", where=where)
+        n = int(np.floor((stop - start) / step + 1e-9)) + 1
+        grid = start + step * np.arange(n)
+        if not np.isclose(grid[-1], stop):
+            grid = np.append(grid, stop)
+        values = [float(x) for x in grid]
+    elif isinstance(value, list | tuple | np.ndarray):
+        values = [_num(v, key, where) for v in value]
+    else:
+        raise InputError(key, value, "a list of speeds [rpm] or {start, stop, step}", where=where)
+    arr = np.asarray(values)
+    if arr.size < 2 or np.any(arr <= 0) or np.any(np.diff(arr) <= 0):
+        raise InputError(key, values, "at least 2 strictly increasing speeds > 0 [rpm]",
+                         where=where)
+    return tuple(values)
+
+
+PHYSICAL_MIN = {"inertia": (0.0, False), "kc": (0.0, True)}
+
+
+def _physical_limit(model: Drivetrain, name: str) -> tuple[float, bool, str]:
+    """Lower physical limit of a parameter: (limit, inclusive, description)."""
+    if name in {i.J for i in model.inertias}:
+        return 0.0, False, "an inertia must be > 0 [kg m^2]"
+    if any(name in (c.k, c.c) for c in model.couplings):
+        return 0.0, True, "a stiffness or damping must be >= 0"
+    return -np.inf, True, ""
+
+
+def validate(spec: ProblemSpec, where: str) -> None:
+    """Cross-field checks of a spec (names against the model, bounds, speeds)."""
+    model = spec.model
+    params = model.parameter_names
+    seen = set()
+    for v in spec.variables:
+        if v.name not in params:
+            raise unknown_name("variables.name", v.name, params, where=where)
+        if v.name in seen:
+            raise InputError("variables.name", v.name, "each variable once", where=where)
+        seen.add(v.name)
+        if not v.lower < v.upper:
+            raise InputError(f"bounds of {v.name}", [v.lower, v.upper], "lower < upper",
+                             where=where)
+        lim, inclusive, what = _physical_limit(model, v.name)
+        if v.lower < lim or (v.lower == lim and not inclusive):
+            raise InputError(f"lower bound of {v.name}", v.lower, what, where=where)
+    if not spec.variables:
+        raise InputError("variables", [], "at least one design variable", where=where)
+    for p in spec.parameters:
+        if p not in params:
+            raise unknown_name("parameters", p, params, where=where)
+        if p in seen:
+            raise InputError("parameters", p, "a parameter that is not also a variable",
+                             where=where)
+    missing = [p for p in params if p not in seen and p not in spec.parameters
+               and p not in model.defaults]
+    if missing:
+        raise InputError("parameters", missing[0], "a value for every model parameter that is "
+                         "not a design variable", where=where)
+    if not spec.objectives:
+        raise InputError("objectives", [], "at least one measure name", where=where)
+    for m in spec.objectives:
+        if not isinstance(m, str) or m not in measure_names(model):
+            raise unknown_name("objectives", m, measure_names(model), where=where)
+    if spec.kind not in KINDS:
+        raise unknown_name("kind", spec.kind, KINDS, where=where)
+    if spec.solver not in SOLVERS:
+        raise unknown_name("solver", spec.solver, SOLVERS, where=where)
+    if spec.quadrature not in QUADRATURES:
+        raise unknown_name("quadrature", spec.quadrature, QUADRATURES, where=where)
+    if spec.kind == "range":
+        if spec.speeds is None:
+            raise InputError("speeds", None, "a speed grid for a range problem", where=where)
+        if spec.speed is not None:
+            raise InputError("speed", spec.speed, "no single speed for a range problem (use "
+                             "speeds)", where=where)
+    elif spec.speeds is not None:
+        raise InputError("speeds", list(spec.speeds), "no speed grid for a prescribed-speed "
+                         "problem (use speed)", where=where)
+    if spec.speed is not None and not (np.isfinite(spec.speed) and spec.speed > 0):
+        raise InputError("speed", spec.speed, "an engine speed > 0 [rpm]", where=where)
+    for c in spec.constraints:
+        if bool(c.sum) == bool(c.measure):
+            raise InputError(f"constraints.{c.name}", c.to_dict(), "exactly one of sum = "
+                             "[variables] or measure = name", where=where)
+        for n in c.sum:
+            if n not in seen:
+                raise unknown_name(f"constraints.{c.name}.sum", n, sorted(seen), where=where)
+        if c.measure is not None:
+            parse_measure(c.measure, model)
+        if c.max is None and c.min is None:
+            raise InputError(f"constraints.{c.name}", c.to_dict(), "a max and/or a min",
+                             where=where)
+    for dname, d in spec.designs.items():
+        for k in d:
+            if k not in seen:
+                raise unknown_name(f"designs.{dname}", k, sorted(seen), where=where)
+        if set(d) != seen:
+            raise InputError(f"designs.{dname}", sorted(d), "a value for every variable: "
+                             + ", ".join(spec.var_names), where=where)
+
+
+def parse(data: Mapping[str, Any], where: str) -> ProblemSpec:
+    """Validate plain data (a parsed TOML file) into a :class:`ProblemSpec`."""
+    d = _check_keys(data, TOP_KEYS, where)
+    if "version" not in d:
+        raise InputError("version", None, f"version = {SPEC_VERSION}", where=where)
+    if d["version"] != SPEC_VERSION:
+        raise InputError("version", d["version"], str(SPEC_VERSION), where=where)
+    for key in ("name", "model", "kind", "variables"):
+        if key not in d:
+            raise InputError(key, None, f"a {key} entry (required)", where=where)
+    name = _str(d["name"], "name", where)
+    model = _str(d["model"], "model", where)
+    if model not in MODELS:
+        raise unknown_name("model", model, MODELS, where=where)
+    if not isinstance(d["variables"], list):
+        raise InputError("variables", d["variables"], "an array of tables [[variables]]",
+                         where=where)
+    variables = []
+    for i, v in enumerate(d["variables"]):
+        t = _check_keys(v, VARIABLE_KEYS, f"{where}: variables[{i}]")
+        for key in ("name", "unit", "lower", "upper"):
+            if key not in t:
+                raise InputError(f"variables[{i}].{key}", None, "required", where=where)
+        variables.append(Variable(
+            name=_str(t["name"], f"variables[{i}].name", where),
+            unit=str(t["unit"]),
+            lower=_num(t["lower"], f"variables[{i}].lower", where),
+            upper=_num(t["upper"], f"variables[{i}].upper", where),
+            nominal=None if "nominal" not in t else _num(t["nominal"], "nominal", where),
+            description=str(t.get("description", ""))))
+    constraints = []
+    for i, c in enumerate(d.get("constraints", [])):
+        t = _check_keys(c, CONSTRAINT_KEYS, f"{where}: constraints[{i}]")
+        constraints.append(constraint_from_dict(t, f"{where}: constraints[{i}]"))
+    objectives = d.get("objectives", ["std_Tg", "std_Tf"])
+    if not isinstance(objectives, list):
+        raise InputError("objectives", objectives, "a list of measure names", where=where)
+    designs = {}
+    if "designs" in d:
+        if not isinstance(d["designs"], Mapping):
+            raise InputError("designs", d["designs"], "tables [designs.NAME]", where=where)
+        for dn, dv in d["designs"].items():
+            if not isinstance(dv, Mapping):
+                raise InputError(f"designs.{dn}", dv, "a table of variable values", where=where)
+            designs[dn] = {k: _num(x, f"designs.{dn}.{k}", where) for k, x in dv.items()}
+    params = {k: _num(v, f"parameters.{k}", where)
+              for k, v in _check_keys(d.get("parameters", {}), get_model(model).parameter_names,
+                                      f"{where}: parameters").items()}
+    if "scenario" in d and not isinstance(d["scenario"], Mapping):
+        raise InputError("scenario", d["scenario"], "a table [scenario]", where=where)
+    spec = ProblemSpec(
+        name=name, model_name=model, kind=_str(d["kind"], "kind", where),
+        variables=tuple(variables), objectives=tuple(objectives),
+        scenario=Scenario.from_dict(d.get("scenario", {}), where=f"{where}: scenario"),
+        speed=None if "speed" not in d else _num(d["speed"], "speed", where),
+        speeds=None if "speeds" not in d else parse_speeds(d["speeds"], where),
+        quadrature=_str(d.get("quadrature", "trapezoid"), "quadrature", where),
+        solver=_str(d.get("solver", "exact"), "solver", where),
+        parameters=params, constraints=tuple(constraints), designs=designs,
+        description=str(d.get("description", "")), source=where)
+    validate(spec, where)
+    return spec
+
+
+def constraint_from_dict(t: Mapping[str, Any], where: str) -> Constraint:
+    """A :class:`Constraint` from a table ``{name, sum | measure, max, min}``."""
+    t = _check_keys(t, CONSTRAINT_KEYS, where)
+    if "name" not in t:
+        raise InputError("name", None, "a constraint name", where=where)
+    s = t.get("sum", [])
+    if not isinstance(s, list) or not all(isinstance(x, str) for x in s):
+        raise InputError("sum", s, "a list of variable names", where=where)
+    return Constraint(
+        name=_str(t["name"], "name", where), sum=tuple(s),
+        measure=None if "measure" not in t else _str(t["measure"], "measure", where),
+        max=None if "max" not in t else _num(t["max"], "max", where),
+        min=None if "min" not in t else _num(t["min"], "min", where),
+        unit=str(t.get("unit", "")))
+
+
+def load_spec(path: Path) -> ProblemSpec:
+    """Read and validate a problem file."""
+    where = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError("problem file", str(path), f"a readable file ({exc.strerror})") from None
+    if not text.strip():
+        raise InputError("problem file", str(path), "a non-empty TOML file")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("TOML", str(exc), "valid TOML", where=where) from None
+    return parse(data, where)
