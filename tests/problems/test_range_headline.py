@@ -20,12 +20,12 @@ def test_range_optimum_beats_nominal_by_40_percent_and_tmd_beats_dmf(tmp_path):
     nominal = p.measure(p.design_vector("nominal")[None], ["std_Tg"])[0, 0]
     best = res.F[:, 0].min()
     assert best <= 0.60 * nominal  # paper: "up to 40%" (its Eq. 47 design)
-    q, res_tmd = _run("dmf_tmd_range")
+    _q, res_tmd = _run("dmf_tmd_range")
     assert res_tmd.F[:, 0].min() < best
     # the front is a trade-off: its std(Tf) end is not its std(Tg) end
     assert res.F[np.argmin(res.F[:, 1]), 0] > best
 
-    csv, meta = write_pareto(res, tmp_path / "dmf_range.csv", problem=p, seed=1)
+    csv, _meta = write_pareto(res, tmp_path / "dmf_range.csv", problem=p, seed=1)
     front = read_pareto(csv)
     assert front.var_names == ["k1", "c1", "Jp", "Js"]
     assert front.objective_names == ["std_Tg", "std_Tf"]
@@ -33,5 +33,4 @@ def test_range_optimum_beats_nominal_by_40_percent_and_tmd_beats_dmf(tmp_path):
     assert front.metadata["units"]["std_Tg"] == "N m rpm"
     assert front.metadata["seed"] == 1
     assert front.best("std_Tg")["k1"] == front.X[np.argmin(front.F[:, 0]), 0]
-    np.testing.assert_array_equal(np.sort(front.F[:, 0]), np.sort(front.F[:, 0]))
     assert front.F[:, 0].min() == best
