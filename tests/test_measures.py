@@ -31,10 +31,10 @@ def test_closed_form_std_equals_std_of_a_fine_sample():
 
 
 def test_ptp_converged_at_default_rate():
-    """The default 5 kHz grid only brackets extrema; Newton refinement makes ptp grid-free.
+    """The search grid only brackets extrema; Newton refinement makes ptp grid-free.
 
-    Justifies the default ``sample_rate``: ptp at 5 kHz equals ptp at 50 kHz to 1e-10, while
-    the raw maximum of a 5 kHz sample is off by up to ~1e-4.
+    Justifies the default ``sample_rate`` (2 kHz): ptp at 500 Hz, 2 kHz and 50 kHz agree to
+    1e-10, while the raw maximum of a 5 kHz sample is off measurably.
     """
     d = random_designs(TABLE1_BOUNDS, 30, 8)
     ms = ["ptp_Tg", "ptp_Tf", "ptp_twist"]
@@ -44,7 +44,7 @@ def test_ptp_converged_at_default_rate():
     for m in ms:
         np.testing.assert_allclose(default[m], fine[m], rtol=1e-10)
         np.testing.assert_allclose(coarse[m], fine[m], rtol=1e-10)
-    # without refinement, a 5 kHz sample misses the peaks measurably
+    # without refinement, even a 5 kHz sample misses the peaks measurably
     system = dmf().assemble(d)
     es, _ = transient_expsum(system, np.array([2 * np.pi * 1500 / 60]), Scenario(),
                              Outputs.signals(system, system.signal_rows(["Tg"])))

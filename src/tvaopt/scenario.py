@@ -40,10 +40,11 @@ class Scenario:
     t_start, t_end : float
         Observation window [s] of the transient response (default 0 and 0.6).
     sample_rate : float
-        Rate [Hz] of the uniform grid for time series and for locating extrema; peak-to-peak
-        values are then refined in continuous time, so this only needs to resolve the
-        fastest mode (the solvers refine the grid further when a design needs it). Default
-        5000 Hz, justified by the convergence test in ``tests/test_measures.py``.
+        Rate [Hz] of the uniform grid for time series, and the coarsest grid for locating
+        extrema: the search grid is refined to 16 points per period of the fastest mode or
+        forcing present, and the extrema are then refined in continuous time (Newton), so
+        peak-to-peak values do not depend on it. Default 2000 Hz; ``tests/test_measures.py``
+        shows ptp at 500 Hz, 2 kHz and 50 kHz agree to 1e-10.
     """
 
     engine: EngineTorque = field(default_factory=EngineTorque)
@@ -51,7 +52,7 @@ class Scenario:
     response: str = "transient"
     t_start: float = 0.0
     t_end: float = 0.6
-    sample_rate: float = 5000.0
+    sample_rate: float = 2000.0
 
     def __post_init__(self) -> None:
         check_choice(self.response, "response", RESPONSES)

@@ -8,10 +8,15 @@ The problem is any object with (the problems layer's batch interface):
   (it ignores the optimisation bounds),
 - ``named_designs: dict[str, dict[str, float]]`` (e.g. ``"nominal"``).
 
-A whole analysis is one ``measure`` call. Normal Gauss-Hermite nodes may lie outside the
-optimisation bounds (at N = 10 the outer nodes are 4.86 sd from the mean), which is intended;
-a node below an input's physical lower limit (default 0: stiffnesses, dampings and inertias are
-non-negative) is an :class:`InputError` naming the input, raised before anything is evaluated.
+and optionally ``model`` (a :class:`~tvaopt.model.Drivetrain`, as on
+:class:`~tvaopt.problems.AbsorberProblem`), whose inertia parameters must be strictly positive.
+
+A whole analysis is one ``measure`` call (wrap the problem in
+:class:`~tvaopt.sensitivity.batched.BatchedProblem` to split or parallelise it). Normal
+Gauss-Hermite nodes may lie outside the optimisation bounds (at N = 10 the outer nodes are
+4.86 sd from the mean), which is intended; a point outside an input's physical range (default:
+stiffnesses and dampings >= 0, the model's inertias > 0) is an :class:`InputError` naming the
+input, raised before anything is evaluated.
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ __all__ = [
     "METHODS",
     "MeasurableProblem",
     "compare_on_problem",
+    "positive_inputs",
     "run_gsa",
     "salib_problem_about",
 ]
@@ -173,17 +179,31 @@ def salib_problem_about(
     return salib
 
 
+def positive_inputs(problem: MeasurableProblem) -> np.ndarray:
+    """Which design parameters must be strictly positive: the inertias of ``problem.model``.
+
+    Returns a bool array over ``problem.var_names``; all False if the problem has no ``model``.
+    """
+    model = getattr(problem, "model", None)
+    inertia_params = {i.J for i in getattr(model, "inertias", ())}
+    return np.array([n in inertia_params for n in problem.var_names], dtype=bool)
+
+
 def _checked_measure(problem: MeasurableProblem, X: np.ndarray, measures: Sequence[str],
                      lower: np.ndarray, *, where: str) -> np.ndarray:
-    """One ``problem.measure`` call, after checking every point against the physical limits."""
+    """One ``problem.measure`` call, after checking every point against the physical limits
+    (``>= lower``; ``> 0`` as well for the inertias, see :func:`positive_inputs`)."""
     names = list(problem.var_names)
+    positive = positive_inputs(problem)
     for i, name in enumerate(names):
         low = X[:, i].min()
-        if low < lower[i]:
+        if low < lower[i] or (positive[i] and not low > 0):
+            limit = (f"> 0 ({name!r} is an inertia)" if positive[i] and lower[i] <= 0
+                     else f">= the physical lower limit {lower[i]:g} of {name!r}")
             raise InputError(
                 f"{name} sample point", float(low),
-                f">= the physical lower limit {lower[i]:g} of {name!r}: the input's spread "
-                "reaches non-physical values; reduce cov/sd or use dist='truncnorm' or 'unif'",
+                f"{limit}: the input's spread reaches non-physical values; reduce cov/sd or "
+                "use dist='truncnorm' or 'unif'",
                 where=where)
     Y = problem.measure(X, list(measures))
     return as_output_matrix(Y, X.shape[0], where=f"{where}: problem.measure")[0]

@@ -68,62 +68,88 @@ class ExpSum:
         var = np.where(var < 0, 0.0, var)
         return self.offset + mean, np.sqrt(var)
 
-    def _eval(self, t: np.ndarray, order: int = 0) -> np.ndarray:
-        """Value (order 0) or derivative of the oscillating part at per-row times ``t``.
-
-        ``t`` has shape (R, K, M): M candidate times per output.
-        """
+    def _derivs(self, t: np.ndarray, orders: tuple[int, ...]) -> list[np.ndarray]:
+        """Oscillating part and/or its derivatives at per-output times ``t`` (R, K, M)."""
         mu = np.broadcast_to(self.mu, self.z.shape)[:, :, None, :]
-        e = np.exp(mu * t[..., None])
-        return np.real(np.sum(self.z[:, :, None, :] * mu**order * e, axis=-1))
+        ze = self.z[:, :, None, :] * np.exp(mu * t[..., None])
+        out, power, k = [], ze, 0
+        for order in sorted(orders):
+            while k < order:
+                power, k = power * mu, k + 1
+            out.append(np.real(np.sum(power, axis=-1)))
+        return out
 
     def on_grid(self, t: np.ndarray) -> np.ndarray:
-        """Values on a common time grid ``t`` (N,), shape (R, K, N), offset included."""
+        """Values on a common time grid ``t`` (N,), shape (R, K, N), offset included.
+
+        The exponentials are computed once per row and shared by its K outputs whenever the
+        exponents are common (``mu`` of shape (R, 1, P)).
+        """
         R, K, P = self.z.shape
+        Km = self.mu.shape[1]
         out = np.empty((R, K, t.size))
-        step = max(1, _CHUNK_ELEMENTS // max(1, K * P * t.size))
-        mu = np.broadcast_to(self.mu, self.z.shape)
+        step = max(1, _CHUNK_ELEMENTS // max(1, Km * P * t.size))
         for lo in range(0, R, step):
             hi = min(R, lo + step)
-            e = np.exp(mu[lo:hi, :, :, None] * t)  # (r, K, P, N)
+            e = np.exp(self.mu[lo:hi, :, :, None] * t)  # (r, Km, P, N)
+            e = np.broadcast_to(e, (hi - lo, K, P, t.size))
             out[lo:hi] = np.real(np.einsum("rkp,rkpn->rkn", self.z[lo:hi], e))
         return out + self.offset[..., None]
 
-    def extrema(self, t0: float, t1: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    def extrema(self, t0: float, t1: float, sample_rate: float, max_dt: float = np.inf
+                ) -> tuple[np.ndarray, np.ndarray]:
         """Continuous-time maximum and minimum over :math:`[t_0, t_1]`, each (R, K).
 
-        A uniform grid of step at most ``dt`` brackets the local extrema; those whose grid
-        value is within :data:`CANDIDATE_MARGIN` of the range from the grid extremum (at most
-        :data:`MAX_CANDIDATES`) are refined by Newton's method on :math:`s' = 0`, kept inside
-        their grid interval. Refining several candidates matters: with beating or a slowly
-        decaying envelope, neighbouring peaks differ by less than the grid's sampling error,
-        so the grid alone can rank them wrongly. A result is never below the grid value.
+        A uniform grid brackets the local extrema: its step is at most ``1/sample_rate``,
+        ``max_dt`` and 1/16 of the period of the fastest term present (:func:`grid_step`),
+        chosen per chunk of rows sorted by that rate, so slow designs do not pay for fast
+        ones. The local maxima whose grid value is within :data:`CANDIDATE_MARGIN` of the
+        range from the grid maximum (at most :data:`MAX_CANDIDATES`) are refined by Newton's
+        method on :math:`s' = 0`, kept inside their grid interval. Refining several
+        candidates matters: with beating or a slowly decaying envelope, neighbouring peaks
+        differ by less than the grid's sampling error, so the grid alone can rank them
+        wrongly. A result is never below the grid value.
         """
-        n = max(3, int(np.ceil((t1 - t0) / dt)) + 1)
-        t = np.linspace(t0, t1, n)
-        h = t[1] - t[0]
         R, K, P = self.z.shape
         vmax = np.empty((R, K))
         vmin = np.empty((R, K))
-        step = max(1, _CHUNK_ELEMENTS // max(1, K * P * n))
-        for lo in range(0, R, step):
-            hi = min(R, lo + step)
-            sub = ExpSum(self.offset[lo:hi], self.z[lo:hi], self.mu[lo:hi])
-            grid = sub.on_grid(t) - sub.offset[..., None]
-            for sign, dest in ((1.0, vmax), (-1.0, vmin)):
-                idx = candidates(sign * grid)
-                tt = t[idx]
-                lo_t, hi_t = np.maximum(tt - h, t0), np.minimum(tt + h, t1)
-                best = np.max(np.take_along_axis(sign * grid, idx, axis=-1), axis=-1)
-                for _ in range(8):
-                    d1 = sign * sub._eval(tt, 1)
-                    d2 = sign * sub._eval(tt, 2)
-                    ok = d2 < 0
-                    step_t = np.where(ok, -d1 / np.where(ok, d2, -1.0), 0.0)
-                    tt = np.clip(tt + step_t, lo_t, hi_t)
-                refined = np.max(sign * sub._eval(tt, 0), axis=-1)
-                dest[lo:hi] = sign * np.maximum(best, refined) + sub.offset
+        rate = np.max(np.abs(self.mu), axis=(1, 2))
+        order = np.argsort(rate, kind="stable")
+        lo = 0
+        while lo < R:
+            dt = min(grid_step(self.mu[order[lo:lo + 1]], sample_rate), max_dt)
+            n = max(3, int(np.ceil((t1 - t0) / dt)) + 1)
+            step = max(1, _CHUNK_ELEMENTS // max(1, K * P * n))
+            rows = order[lo:lo + step]
+            dt = min(grid_step(self.mu[rows], sample_rate), max_dt)  # fastest of the chunk
+            n = max(3, int(np.ceil((t1 - t0) / dt)) + 1)
+            t = np.linspace(t0, t1, n)
+            sub = ExpSum(self.offset[rows], self.z[rows], self.mu[rows])
+            vmax[rows], vmin[rows] = sub._extrema_on(t)
+            lo += rows.size
         return vmax, vmin
+
+    def _extrema_on(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        h = t[1] - t[0]
+        grid = self.on_grid(t) - self.offset[..., None]
+        out = []
+        for sign in (1.0, -1.0):
+            idx = candidates(sign * grid)
+            tt = t[idx]
+            lo_t, hi_t = np.maximum(tt - h, t[0]), np.minimum(tt + h, t[-1])
+            best = np.max(np.take_along_axis(sign * grid, idx, axis=-1), axis=-1)
+            for _ in range(8):
+                d1, d2 = (sign * d for d in self._derivs(tt, (1, 2)))
+                ok = d2 < 0
+                step_t = np.where(ok, -d1 / np.where(ok, d2, -1.0), 0.0)
+                tt_new = np.clip(tt + step_t, lo_t, hi_t)
+                moved = np.max(np.abs(tt_new - tt)) if tt.size else 0.0
+                tt = tt_new
+                if moved < 1e-13 * max(1.0, abs(t[-1])):
+                    break
+            refined = np.max(sign * self._derivs(tt, (0,))[0], axis=-1)
+            out.append(sign * np.maximum(best, refined) + self.offset)
+        return out[0], out[1]
 
 
 CANDIDATE_MARGIN = 0.05
@@ -143,7 +169,7 @@ def candidates(grid: np.ndarray) -> np.ndarray:
     margin = CANDIDATE_MARGIN * (gmax - g.min(-1, keepdims=True))
     keep = (g >= left) & (g >= right) & (g >= gmax - margin)
     score = np.where(keep, g, -np.inf)
-    m = min(MAX_CANDIDATES, g.shape[-1])
+    m = int(min(MAX_CANDIDATES, max(1, keep.sum(-1).max())))
     idx = np.argpartition(-score, m - 1, axis=-1)[..., :m]
     top = np.argmax(g, axis=-1)[..., None]
     valid = np.isfinite(np.take_along_axis(score, idx, -1))

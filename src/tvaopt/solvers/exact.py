@@ -23,7 +23,7 @@ import numpy as np
 from tvaopt.errors import SimulationError
 from tvaopt.model.network import LinearSystem
 from tvaopt.scenario import Scenario
-from tvaopt.solvers._expsum import ExpSum, grid_step
+from tvaopt.solvers._expsum import ExpSum
 from tvaopt.solvers._forcing import Outputs, harmonic_response, harmonics, static_state
 
 MAX_EIGVEC_CONDITION = 1e10
@@ -97,8 +97,8 @@ def statistics(system: LinearSystem, omega: np.ndarray, scenario: Scenario, rows
     mean, std = es.window_moments(scenario.t_start, scenario.t_end)
     out = {"mean": mean, "std": std}
     if extrema:
-        dt = grid_step(es.mu, scenario.sample_rate)
-        out["max"], out["min"] = es.extrema(scenario.t_start, scenario.t_end, dt)
+        out["max"], out["min"] = es.extrema(scenario.t_start, scenario.t_end,
+                                            scenario.sample_rate)
     return {k: v.reshape(B, S, -1) for k, v in out.items()}, ok
 
 

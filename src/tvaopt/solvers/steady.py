@@ -13,7 +13,7 @@ import numpy as np
 
 from tvaopt.model.network import LinearSystem
 from tvaopt.scenario import Scenario
-from tvaopt.solvers._expsum import ExpSum, grid_step
+from tvaopt.solvers._expsum import ExpSum
 from tvaopt.solvers._forcing import (
     Outputs,
     common_period_ratio,
@@ -69,8 +69,8 @@ def statistics(system: LinearSystem, omega: np.ndarray, scenario: Scenario, rows
             for s in range(S):
                 period = 2 * np.pi / (g * omega[s])
                 sub = ExpSum(Off[:, s], R[:, s], Mu[:, s])
-                dt = grid_step(sub.mu, scenario.sample_rate)
-                vmax[:, s], vmin[:, s] = sub.extrema(0.0, period, min(dt, period / 64))
+                vmax[:, s], vmin[:, s] = sub.extrema(0.0, period, scenario.sample_rate,
+                                                     max_dt=period / 64)
             out["max"], out["min"] = vmax, vmin
     return out, np.ones(B, dtype=bool)
 
