@@ -8,19 +8,33 @@ SALib problem dicts:
 - :mod:`~tvaopt.sensitivity.sobol`: SALib Sobol' with explicit seeds, and :func:`compare`,
 - :mod:`~tvaopt.sensitivity.convergence`: MDR indices against the number of Gauss nodes,
 - :mod:`~tvaopt.sensitivity.gsa`: problem GSA (Eqs. 11-13) of a tvaopt optimisation problem,
+- :mod:`~tvaopt.sensitivity.functionals`: the paper's functional sets (Eqs. 26-27, 35-36, 44),
+- :mod:`~tvaopt.sensitivity.batched`: a problem whose ``measure`` runs in (parallel) chunks,
 - :mod:`~tvaopt.sensitivity.plots`: bar charts like Figs. 4-6 and convergence plots.
 """
 
 from __future__ import annotations
 
 from tvaopt.sensitivity import mdr, sobol
+from tvaopt.sensitivity.batched import BatchedProblem
 from tvaopt.sensitivity.convergence import DEFAULT_NS, ConvergenceStudy, convergence_study
-from tvaopt.sensitivity.gsa import compare_on_problem, run_gsa, salib_problem_about
+from tvaopt.sensitivity.functionals import DMF_FUNCTIONALS, RANGE_FUNCTIONALS, TMD_FUNCTIONALS
+from tvaopt.sensitivity.gsa import (
+    compare_on_problem,
+    convergence_on_problem,
+    positive_inputs,
+    run_gsa,
+    salib_problem_about,
+)
 from tvaopt.sensitivity.mdr import MDRResult, MDRUndefinedError
 from tvaopt.sensitivity.sobol import Comparison, SobolResult, compare
 
 __all__ = [
     "DEFAULT_NS",
+    "DMF_FUNCTIONALS",
+    "RANGE_FUNCTIONALS",
+    "TMD_FUNCTIONALS",
+    "BatchedProblem",
     "Comparison",
     "ConvergenceStudy",
     "MDRResult",
@@ -28,8 +42,10 @@ __all__ = [
     "SobolResult",
     "compare",
     "compare_on_problem",
+    "convergence_on_problem",
     "convergence_study",
     "mdr",
+    "positive_inputs",
     "run_gsa",
     "salib_problem_about",
     "sobol",

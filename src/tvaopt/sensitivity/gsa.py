@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from tvaopt.errors import InputError, unknown_name
 from tvaopt.sensitivity import mdr, sobol
+from tvaopt.sensitivity.convergence import DEFAULT_NS, ConvergenceStudy, convergence_study
 from tvaopt.sensitivity.outputs import as_output_matrix
 from tvaopt.sensitivity.problem import check_nodes, parse_problem
 
@@ -39,6 +40,7 @@ __all__ = [
     "METHODS",
     "MeasurableProblem",
     "compare_on_problem",
+    "convergence_on_problem",
     "positive_inputs",
     "run_gsa",
     "salib_problem_about",
@@ -133,7 +135,8 @@ def salib_problem_about(
         Absolute standard deviations [units of the input] overriding ``cov |design|``; needed
         for a parameter whose design value is 0.
     lower_limits : mapping name -> float, optional
-        Physical lower limits [units of the input] (default 0 for every parameter).
+        Physical lower limits [units of the input] (default 0 for every parameter; the
+        inertias of ``problem.model`` must moreover be > 0, see :func:`positive_inputs`).
 
     Returns
     -------
@@ -320,3 +323,32 @@ def compare_on_problem(
 
     return sobol.compare(salib, func, N_mdr, N_sobol, seed=seed, cut_point=d,
                          output_names=measures, num_resamples=num_resamples)
+
+
+def convergence_on_problem(
+    problem: MeasurableProblem,
+    design: str | Mapping[str, float] | ArrayLike,
+    measures: Sequence[str],
+    Ns: Sequence[int] = DEFAULT_NS,
+    cov: float = 0.1,
+    dist: DistName = "norm",
+    *,
+    sd: Mapping[str, float] | None = None,
+    lower_limits: Mapping[str, float] | None = None,
+) -> ConvergenceStudy:
+    """MDR total indices of ``measures`` about ``design`` against the number of Gauss nodes.
+
+    The paper's convergence study (Section 3, which settled on N = 10), on one
+    ``problem.measure`` call for all the ``Ns``; the cut point is the design. Parameters as
+    in :func:`run_gsa`; see :func:`tvaopt.sensitivity.convergence.convergence_study`.
+    """
+    where = "convergence_on_problem"
+    measures = _check_measures(measures, where=where)
+    salib = salib_problem_about(problem, design, cov, dist, sd=sd, lower_limits=lower_limits)
+    d = _design_vector(problem, design, where=where)
+    lower = _per_input(lower_limits, salib["names"], 0.0, field="lower_limits", where=where)
+
+    def func(X: np.ndarray) -> np.ndarray:
+        return _checked_measure(problem, X, measures, lower, where=where)
+
+    return convergence_study(salib, func, Ns, cut_point=d, output_names=measures)
