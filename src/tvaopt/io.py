@@ -602,7 +602,7 @@ def _describe(obj: Any) -> Any:
     return out
 
 
-def _algorithm_info(algorithm: Any) -> dict[str, Any] | None:
+def algorithm_info(algorithm: Any) -> dict[str, Any] | None:
     if algorithm is None:
         return None
     settings: dict[str, Any] = {}
@@ -739,7 +739,7 @@ def write_pareto(
         "format_version": FORMAT_VERSION,
         "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "problem": problem_meta,
-        "algorithm": _algorithm_info(algorithm),
+        "algorithm": algorithm_info(algorithm),
         "seed": int(seed) if isinstance(seed, (int, np.integer)) else None,
         "seed_type": type(seed).__name__ if seed is not None else None,
         "n_evals": int(n_evals) if isinstance(n_evals, (int, np.integer)) else None,

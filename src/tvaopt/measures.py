@@ -64,6 +64,12 @@ def unit(measure: Measure) -> str:
     return "rad" if measure.signal.startswith("twist") else "N m"
 
 
+def unit_of(name: str) -> str:
+    """Unit of a measure or signal given by name (no model needed)."""
+    signal = name.partition("_")[2] if name.partition("_")[0] in STATS else name
+    return "rad" if signal.startswith("twist") else "N m"
+
+
 def combine(stat: str, stats: dict[str, np.ndarray]) -> np.ndarray:
     """One measure from the solver's window statistics (mean, std, max, min)."""
     if stat == "ptp":

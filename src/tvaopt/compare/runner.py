@@ -13,7 +13,7 @@ not used. ``n_evals_used`` records how many evaluations were actually made.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -80,17 +80,22 @@ class RunRecord:
 class _BoundaryCallback(Callback):
     """Marks the end of each generation in the evaluation log (lighter than save_history)."""
 
-    def __init__(self, log: EvaluationLog) -> None:
+    def __init__(self, log: EvaluationLog,
+                 on_generation: Callable[[int], None] | None = None) -> None:
         super().__init__()
         self.log = log
+        self.on_generation = on_generation
 
     def notify(self, algorithm: Any) -> None:
         self.log.mark_boundary()
+        if self.on_generation is not None:
+            self.on_generation(int(algorithm.evaluator.n_eval))
 
 
 def run_one(problem: Problem, algorithm_name: str, params: Mapping[str, Any] | None,
             seed: int, n_evals: int, *, record_every: int | None = None,
-            keep_archive: bool = False, problem_name: str | None = None) -> RunRecord:
+            keep_archive: bool = False, problem_name: str | None = None,
+            on_generation: Callable[[int], None] | None = None) -> RunRecord:
     """Run ``algorithm_name`` on ``problem`` with a fixed seed for exactly ``n_evals`` evaluations.
 
     Parameters
@@ -112,6 +117,9 @@ def run_one(problem: Problem, algorithm_name: str, params: Mapping[str, Any] | N
         Keep every counted evaluation in the record (memory: ``n_evals x (n_var + n_obj)``).
     problem_name : str or None
         Name stored in the record; default the problem's class name.
+    on_generation : callable, optional
+        Called with the evaluation count after each generation (progress bars); pymoo
+        algorithms only.
 
     Returns
     -------
@@ -132,7 +140,8 @@ def run_one(problem: Problem, algorithm_name: str, params: Mapping[str, Any] | N
         traj = optimiser.run(problem, n_evals, seed, record_every=record_every,
                              keep_archive=keep_archive)
     else:
-        traj = _run_pymoo(problem, optimiser, seed, n_evals, record_every, keep_archive)
+        traj = _run_pymoo(problem, optimiser, seed, n_evals, record_every, keep_archive,
+                          on_generation)
     wall_time = time.perf_counter() - start
     return RunRecord(
         problem=problem_name if problem_name is not None else type(problem).__name__,
@@ -144,9 +153,11 @@ def run_one(problem: Problem, algorithm_name: str, params: Mapping[str, Any] | N
 
 
 def _run_pymoo(problem: Problem, algorithm: Any, seed: int, n_evals: int,
-               record_every: int | None, keep_archive: bool) -> Trajectory:
+               record_every: int | None, keep_archive: bool,
+               on_generation: Callable[[int], None] | None = None) -> Trajectory:
     log = EvaluationLog(problem.n_var, problem.n_obj)
     minimize(problem, algorithm, termination=("n_eval", n_evals), seed=seed,
-             callback=_BoundaryCallback(log), evaluator=LoggingEvaluator(log), verbose=False)
+             callback=_BoundaryCallback(log, on_generation), evaluator=LoggingEvaluator(log),
+             verbose=False)
     log.mark_boundary()
     return trajectory(log, n_evals, record_every, keep_archive)

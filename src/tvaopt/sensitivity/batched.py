@@ -6,9 +6,10 @@ extrema need a grid search), so :class:`BatchedProblem` splits that call into ch
 them with any ``map``-like callable, e.g. ``concurrent.futures.ProcessPoolExecutor().map``.
 The problem is passed in (composition); nothing global changes.
 
-The exact solver's measures of a design do not depend on the other designs of its batch
-(measured: identical to rounding for the MDR designs alone and stacked on a Sobol' sample), so
-chunking does not change the results.
+The exact solver's measures of a design do not depend on the other designs of its batch to
+rounding (measured on the DMF: the 41 MDR designs alone, one by one, and stacked on a Sobol'
+sample agree within 2e-16 relative in all six functionals), so chunking does not change the
+results beyond rounding.
 """
 
 from __future__ import annotations

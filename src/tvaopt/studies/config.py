@@ -1,0 +1,178 @@
+"""Study configs: TOML files with a ``version`` key, one study per file, validated up front.
+
+Common keys of every study::
+
+    version = 1
+    kind = "pareto"            # gsa | pareto | sweep | timeseries | modal | compare
+    name = "dmf_pareto"        # default: the file's stem; names the output folder
+    description = "..."
+    [report]                   # optional: which paper result this study reproduces
+    paper = "table2"
+
+The kind's own keys are checked by its ``validate`` function (:mod:`tvaopt.studies.kinds`);
+unknown keys are errors. No code is ever evaluated from a config. A bad config raises one
+:class:`~tvaopt.errors.InputError` naming file, key, value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt.errors import InputError, unknown_name
+
+CONFIG_VERSION = 1
+COMMON_KEYS = ("version", "kind", "name", "description", "report")
+REPORT_KEYS = ("paper",)
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """A validated study config.
+
+    Attributes
+    ----------
+    name, kind : str
+        Study name (output folder) and kind.
+    path : str
+        The file it came from.
+    data : dict
+        The kind's validated settings (plain data, defaults filled in).
+    report : dict
+        Report hints (``paper``: which table/equation it reproduces).
+    depends_on : tuple of str
+        Names of studies whose outputs this one reads.
+    """
+
+    name: str
+    kind: str
+    path: str
+    data: dict[str, Any]
+    description: str = ""
+    report: dict[str, Any] = field(default_factory=dict)
+    depends_on: tuple[str, ...] = ()
+
+    def resolved(self) -> dict[str, Any]:
+        """The resolved config as plain data (written beside the results)."""
+        return {"version": CONFIG_VERSION, "kind": self.kind, "name": self.name,
+                "description": self.description, "report": self.report, **self.data}
+
+    @property
+    def digest(self) -> str:
+        """Hash of the resolved config: a finished study is reused only if it matches."""
+        text = json.dumps(self.resolved(), sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class Checker:
+    """Typed access to a config table that names file and key in every error."""
+
+    def __init__(self, table: Any, where: str, prefix: str = ""):
+        if not isinstance(table, Mapping):
+            raise InputError(prefix.rstrip(".") or "config", table, "a TOML table", where=where)
+        self.t = dict(table)
+        self.where = where
+        self.prefix = prefix
+        self.used: set[str] = set()
+
+    def _key(self, key: str) -> str:
+        return f"{self.prefix}{key}"
+
+    def has(self, key: str) -> bool:
+        return key in self.t
+
+    def raw(self, key: str, default: Any = ..., *, required: bool = False) -> Any:
+        self.used.add(key)
+        if key not in self.t:
+            if required or default is ...:
+                raise InputError(self._key(key), None, "a value (required)", where=self.where)
+            return default
+        return self.t[key]
+
+    def str(self, key: str, default: Any = ..., choices: Sequence[str] | None = None) -> Any:
+        v = self.raw(key, default)
+        if v is default and key not in self.t:
+            return v
+        if not isinstance(v, str) or not v:
+            raise InputError(self._key(key), v, "a non-empty string", where=self.where)
+        if choices is not None and v not in choices:
+            raise unknown_name(self._key(key), v, choices, where=self.where)
+        return v
+
+    def num(self, key: str, default: Any = ..., *, positive: bool = False,
+            integer: bool = False, minimum: float | None = None) -> Any:
+        v = self.raw(key, default)
+        if v is default and key not in self.t:
+            return v
+        kind = "an integer" if integer else "a number"
+        if isinstance(v, bool) or not isinstance(v, int | float) or (integer and
+                                                                     not isinstance(v, int)):
+            raise InputError(self._key(key), v, kind, where=self.where)
+        if not np.isfinite(v):
+            raise InputError(self._key(key), v, f"{kind}, finite", where=self.where)
+        if positive and v <= 0:
+            raise InputError(self._key(key), v, f"{kind} > 0", where=self.where)
+        if minimum is not None and v < minimum:
+            raise InputError(self._key(key), v, f"{kind} >= {minimum:g}", where=self.where)
+        return v
+
+    def list(self, key: str, default: Any = ..., item: str = "str") -> Any:
+        v = self.raw(key, default)
+        if v is default and key not in self.t:
+            return v
+        if not isinstance(v, list) or not v:
+            raise InputError(self._key(key), v, f"a non-empty list of {item}s",
+                             where=self.where)
+        return v
+
+    def table(self, key: str, default: Any = ...) -> Any:
+        v = self.raw(key, default)
+        if v is default and key not in self.t:
+            return v
+        if not isinstance(v, Mapping):
+            raise InputError(self._key(key), v, "a table", where=self.where)
+        return dict(v)
+
+    def finish(self, allowed: Sequence[str] | None = None) -> None:
+        """Reject keys that were never read (unknown options are errors)."""
+        allowed = list(self.used) if allowed is None else list(allowed)
+        for key in self.t:
+            if key not in allowed and key not in self.used:
+                raise unknown_name(self._key("key") if not self.prefix else
+                                   self.prefix.rstrip("."), key,
+                                   sorted(set(allowed) | self.used), where=self.where)
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """Read a config file, with one clear error for missing, empty or non-TOML files."""
+    where = str(path)
+    if not path.is_file():
+        raise InputError("config file", str(path), "an existing .toml file")
+    text = path.read_text(encoding="utf-8")
+    if not text.strip():
+        raise InputError("config file", str(path), "a non-empty TOML file with version and kind")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("TOML", str(exc), "valid TOML", where=where) from None
+
+
+def config_files(paths: Sequence[str | Path]) -> list[Path]:
+    """Expand files and folders (every ``*.toml`` inside, sorted) into config files."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            found = sorted(p.rglob("*.toml"))
+            if not found:
+                raise InputError("config folder", str(p), "a folder with *.toml configs")
+            out += found
+        else:
+            out.append(p)
+    return out

@@ -1,0 +1,152 @@
+"""Design references in study configs, resolved to variable values.
+
+A design is given as
+
+* ``"nominal"``: a named design of the study's problem file (Eqs. 40-43, 47-49, Tables 2, 4);
+* ``{design = "eq49_min_F1", problem = "dmf_tmd_range", label = "..."}``: a named design of
+  another problem (its model is used for that curve);
+* ``{values = {k1 = 1.1e4, ...}, label = "..."}``: explicit values;
+* ``{from = "dmf_range_pareto", best = "std_Tg", speed = 800, seed = 1, label = "..."}``: the
+  design of an earlier ``pareto`` study's front that minimises an objective (``speed`` for
+  prescribed-speed fronts; ``seed`` optional: the best over the seeds).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt.errors import InputError
+from tvaopt.io import read_json, read_pareto
+from tvaopt.problems import load_problem, resolve_problem_path
+from tvaopt.studies.config import Checker
+
+REF_KEYS = ("design", "problem", "label", "values", "from", "best", "speed", "seed")
+
+
+@dataclass(frozen=True)
+class DesignRef:
+    """A parsed design reference (see the module docstring)."""
+
+    label: str
+    problem: str | None = None
+    design: str | None = None
+    values: Mapping[str, float] | None = None
+    from_study: str | None = None
+    best: str | None = None
+    speed: float | None = None
+    seed: int | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> DesignRef:
+        """Inverse of :meth:`to_dict` (resolved configs store references this way)."""
+        return cls(**{k: v for k, v in d.items() if k in cls.__dataclass_fields__})
+
+    def to_dict(self) -> dict[str, Any]:
+        d = {"label": self.label}
+        for k in ("problem", "design", "from_study", "best", "speed", "seed"):
+            if getattr(self, k) is not None:
+                d[k] = getattr(self, k)
+        if self.values is not None:
+            d["values"] = dict(self.values)
+        return d
+
+
+def parse_ref(value: Any, where: str, key: str) -> DesignRef:
+    """Validate one design reference."""
+    if isinstance(value, str):
+        return DesignRef(label=value, design=value)
+    ck = Checker(value, where, prefix=f"{key}.")
+    label = ck.str("label", None)
+    problem = ck.str("problem", None)
+    if problem is not None:
+        resolve_problem_path(problem)
+    kinds = [k for k in ("design", "values", "from") if ck.has(k)]
+    if len(kinds) != 1:
+        raise InputError(key, dict(value), "exactly one of design = NAME, values = {...} or "
+                         "from = STUDY", where=where)
+    if kinds[0] == "design":
+        name = ck.str("design")
+        ref = DesignRef(label=label or name, problem=problem, design=name)
+    elif kinds[0] == "values":
+        vals = ck.table("values")
+        for k, v in vals.items():
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise InputError(f"{key}.values.{k}", v, "a number", where=where)
+        ref = DesignRef(label=label or "design", problem=problem,
+                        values={k: float(v) for k, v in vals.items()})
+    else:
+        study = ck.str("from")
+        best = ck.str("best")
+        speed = ck.num("speed", None, positive=True)
+        seed = ck.num("seed", None, integer=True, minimum=0)
+        ref = DesignRef(label=label or f"{study} min {best}", problem=problem,
+                        from_study=study, best=best,
+                        speed=None if speed is None else float(speed), seed=seed)
+    ck.finish(REF_KEYS)
+    return ref
+
+
+def check_named(ref: DesignRef, default_problem: str, where: str, key: str) -> None:
+    """Check a named design exists, or explicit values fit, before anything runs."""
+    if ref.design is None and ref.values is None:
+        return
+    name = ref.problem or default_problem
+    p = load_problem(name, **_speed_stub(name))
+    if ref.design is not None and ref.design not in p.named_designs:
+        raise InputError(key, ref.design, "a named design of problem "
+                         f"{p.name}: " + ", ".join(p.named_designs), where=where)
+    if ref.values is not None:
+        try:
+            p.design_vector(ref.values)
+        except InputError as exc:
+            raise InputError(f"{key}.values", exc.value, exc.allowed, where=where) from None
+
+
+def _speed_stub(problem: str) -> dict[str, Any]:
+    """Prescribed-speed problems need a speed to load; any will do for names and bounds."""
+    from tvaopt.problems.spec import load_spec
+    spec = load_spec(resolve_problem_path(problem))
+    return {"speed": 1000.0} if spec.kind == "prescribed" and spec.speed is None else {}
+
+
+def resolve(ref: DesignRef, default_problem: str, out_dir: Path) -> tuple[str, dict[str, float]]:
+    """The problem name and the variable values of a design reference.
+
+    ``from`` references read the earlier study's outputs under ``out_dir``.
+    """
+    problem = ref.problem or default_problem
+    if ref.values is not None:
+        return problem, dict(ref.values)
+    if ref.design is not None:
+        p = load_problem(problem, **_speed_stub(problem))
+        return problem, {k: float(v) for k, v in p.named_designs[ref.design].items()}
+    index_path = out_dir / str(ref.from_study) / "fronts.json"
+    if not index_path.is_file():
+        raise InputError("from", ref.from_study, f"a finished pareto study (no {index_path})")
+    index = read_json(index_path)
+    rows = [r for r in index["fronts"]
+            if (ref.speed is None or r.get("speed") is None or
+                np.isclose(r["speed"], ref.speed))
+            and (ref.seed is None or r["seed"] == ref.seed)]
+    if not rows:
+        raise InputError("from", ref.to_dict(), "a speed/seed present in study "
+                         f"{ref.from_study}: " + ", ".join(
+                             f"speed {r.get('speed')} seed {r['seed']}" for r in index["fronts"]))
+    best_val, best_design = np.inf, None
+    for r in rows:
+        front = read_pareto(out_dir / str(ref.from_study) / r["file"])
+        if ref.best not in front.objective_names:
+            raise InputError("best", ref.best, "an objective of that front: "
+                             + ", ".join(front.objective_names))
+        j = front.objective_names.index(str(ref.best))
+        v = float(front.F[:, j].min())
+        if v < best_val:
+            best_val, best_design = v, front.best(str(ref.best))
+    assert best_design is not None
+    return index.get("problem", problem) if ref.problem is None else problem, best_design

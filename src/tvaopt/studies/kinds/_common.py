@@ -1,0 +1,106 @@
+"""Pieces shared by the study kinds: problem options, speeds, design lists."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tvaopt.errors import InputError
+from tvaopt.problems import AbsorberProblem, load_problem, resolve_problem_path
+from tvaopt.problems.spec import load_spec, parse_speeds
+from tvaopt.studies.config import Checker
+from tvaopt.studies.designs import DesignRef, check_named, parse_ref
+
+PROBLEM_OPTION_KEYS = ("objectives", "response", "t_end", "t_start", "solver", "bounds",
+                       "constraints", "solver_options", "scenario", "quadrature",
+                       "parameters", "speeds")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One independent unit of work: ``func(*args)``, picklable (runs in any process)."""
+
+    func: Callable[..., Any]
+    args: tuple[Any, ...]
+    label: str
+    total: int | None = None
+    """Work units for a progress bar (evaluations of an optimisation run)."""
+
+
+def problem_and_options(ck: Checker) -> tuple[str, dict[str, Any]]:
+    """``problem = NAME`` and the optional ``[problem_options]`` table (load_problem
+    overrides), checked by loading the problem once."""
+    name = ck.str("problem")
+    try:
+        resolve_problem_path(name)
+    except InputError as exc:
+        raise InputError("problem", name, exc.allowed, where=ck.where) from None
+    opts = ck.table("problem_options", {})
+    for k in opts:
+        if k not in PROBLEM_OPTION_KEYS:
+            raise InputError("problem_options", k, "one of " + ", ".join(PROBLEM_OPTION_KEYS),
+                             where=ck.where)
+    return name, opts
+
+
+def problem_kind(name: str) -> str:
+    """``"prescribed"`` or ``"range"``."""
+    return load_spec(resolve_problem_path(name)).kind
+
+
+def check_problem(name: str, opts: dict[str, Any], speed: float | None, where: str
+                  ) -> AbsorberProblem:
+    """Load the problem as the study will, turning its errors into config errors."""
+    try:
+        return build_problem(name, opts, speed)
+    except InputError as exc:
+        raise InputError(f"problem_options ({exc.field})", exc.value, exc.allowed,
+                         where=where) from None
+
+
+def build_problem(name: str, opts: dict[str, Any], speed: float | None) -> AbsorberProblem:
+    """The problem of a study (``speed`` for prescribed-speed problems)."""
+    kw = dict(opts)
+    if speed is not None:
+        kw["speed"] = speed
+    return load_problem(name, **kw)
+
+
+def speeds(ck: Checker, key: str = "speeds", default: Any = ...) -> list[float] | None:
+    """A list of speeds [rpm] or ``{start, stop, step}``."""
+    v = ck.raw(key, default)
+    if v is None or (v is default and not ck.has(key)):
+        return v
+    if isinstance(v, list) and len(v) == 1:
+        x = v[0]
+        if isinstance(x, bool) or not isinstance(x, int | float) or not x > 0:
+            raise InputError(key, v, "speeds > 0 [rpm]", where=ck.where)
+        return [float(x)]
+    try:
+        return list(parse_speeds(v, ck.where, key))
+    except InputError as exc:
+        raise InputError(key, v, exc.allowed, where=ck.where) from None
+
+
+def designs(ck: Checker, problem: str, key: str = "designs") -> list[DesignRef]:
+    """A non-empty list of design references, named ones checked now."""
+    raw = ck.list(key)
+    refs = [parse_ref(r, ck.where, f"{key}[{i}]") for i, r in enumerate(raw)]
+    for i, r in enumerate(refs):
+        check_named(r, problem, ck.where, f"{key}[{i}]")
+    labels = [r.label for r in refs]
+    if len(set(labels)) != len(labels):
+        raise InputError(key, labels, "designs with distinct labels", where=ck.where)
+    return refs
+
+
+def speed_tag(speed: float | None) -> str:
+    """File-name tag of a speed."""
+    return "range" if speed is None else f"{speed:g}rpm"
+
+
+def rel(path: Path, root: Path) -> str:
+    """Path relative to the study folder, POSIX style."""
+    return path.relative_to(root).as_posix()

@@ -1,0 +1,131 @@
+"""Study kind ``gsa``: MDR sensitivity indices about a design, optionally cross-checked
+against SALib Sobol indices (paper Figs 4-6, 10, 11, 15, 17).
+
+Config keys::
+
+    kind = "gsa"
+    problem = "dmf"
+    speeds = [800, 1200, 1400]     # prescribed-speed problems; omitted for range problems
+    design = "nominal"             # any design reference (tvaopt.studies.designs)
+    measures = ["std_Tg", "std_Tf", "std_twist", "ptp_Tg", "ptp_Tf", "ptp_twist"]
+    dist = "norm"                  # norm (CoV about the design) | unif (within the bounds)
+    cov = 0.1
+    N = 10                         # Gauss nodes per input
+    [sobol]                        # optional cross-check
+    N = 4096
+    seed = 1
+
+Outputs: ``indices.csv`` (speed, output, input, MDR S1/ST, Sobol S1/ST with confidence,
+evaluations of each), ``indices_<speed>.png`` (total indices, paper's Figs 4-6 style).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt.errors import InputError
+from tvaopt.io import write_table_csv
+from tvaopt.measures import measure_names
+from tvaopt.plotting import save_figure
+from tvaopt.sensitivity.gsa import compare_on_problem, run_gsa
+from tvaopt.sensitivity.plots import plot_indices
+from tvaopt.studies.config import Checker, StudyConfig
+from tvaopt.studies.designs import DesignRef, check_named, parse_ref, resolve
+from tvaopt.studies.kinds._common import (
+    Task,
+    build_problem,
+    check_problem,
+    problem_and_options,
+    problem_kind,
+    speed_tag,
+    speeds,
+)
+
+KEYS = ("problem", "problem_options", "speeds", "design", "measures", "dist", "cov", "N",
+        "sobol")
+
+
+def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
+    problem, opts = problem_and_options(ck)
+    kind = problem_kind(problem)
+    sp = speeds(ck, default=None)
+    if kind == "prescribed" and sp is None:
+        raise InputError("speeds", None, f"engine speeds [rpm] for problem {problem!r}",
+                         where=ck.where)
+    p = check_problem(problem, opts, None if sp is None else sp[0], ck.where)
+    ref = parse_ref(ck.raw("design", "nominal"), ck.where, "design")
+    check_named(ref, problem, ck.where, "design")
+    measures = ck.list("measures", list(p.objective_names))
+    for m in measures:
+        if m not in measure_names(p.model):
+            raise InputError("measures", m, "measure names of model " + p.model.name + ": "
+                             + ", ".join(measure_names(p.model)), where=ck.where)
+    dist = ck.str("dist", "norm", choices=("norm", "unif", "truncnorm"))
+    cov = ck.num("cov", 0.1, positive=True)
+    N = ck.num("N", 10, integer=True, minimum=2)
+    sobol = ck.table("sobol", None)
+    if sobol is not None:
+        sck = Checker(sobol, ck.where, prefix="sobol.")
+        n = sck.num("N", 4096, integer=True, minimum=2)
+        if n & (n - 1):
+            raise InputError("sobol.N", n, "a power of 2", where=ck.where)
+        sobol = {"N": n, "seed": sck.num("seed", 1, integer=True, minimum=0)}
+        sck.finish(("N", "seed"))
+    data = {"problem": problem, "problem_options": opts, "speeds": sp,
+            "design": ref.to_dict(), "measures": measures, "dist": dist, "cov": cov,
+            "N": N, "sobol": sobol}
+    ck.finish(KEYS)
+    return data, (() if ref.from_study is None else (ref.from_study,))
+
+
+def run_speed(problem: str, opts: dict[str, Any], speed: float | None,
+              design: dict[str, float], measures: list[str], dist: str, cov: float, N: int,
+              sobol: dict[str, Any] | None) -> dict[str, Any]:
+    """GSA at one speed (a task): rows of the indices table and the MDR result."""
+    p = build_problem(problem, opts, speed)
+    if sobol is None:
+        res = run_gsa(p, design, measures, method="mdr", N=N, cov=cov, dist=dist)
+        rows = []
+        for k, out in enumerate(measures):
+            for i, name in enumerate(p.var_names):
+                rows.append({"output": out, "input": name,
+                             "mdr_S1": float(np.asarray(res["S1"])[i, k]),
+                             "mdr_ST": float(np.asarray(res["ST"])[i, k]),
+                             "mdr_evaluations": int(res["evaluations"])})
+        st = np.asarray(res["ST"])
+    else:
+        cmp = compare_on_problem(p, design, measures, N_mdr=N, N_sobol=sobol["N"], cov=cov,
+                                 dist=dist, seed=sobol["seed"])
+        rows = [dict(r) for r in cmp.rows]
+        st = np.asarray(cmp.mdr["ST"])
+    for r in rows:
+        r["speed_rpm"] = np.nan if speed is None else speed
+    return {"speed": speed, "rows": rows, "ST": st, "names": p.var_names}
+
+
+def tasks(cfg: StudyConfig, out_root: Path) -> list[Task]:
+    d = cfg.data
+    _, values = resolve(DesignRef.from_dict(d["design"]), d["problem"], out_root)
+    return [Task(run_speed, (d["problem"], d["problem_options"], sp, values, d["measures"],
+                             d["dist"], d["cov"], d["N"], d["sobol"]), speed_tag(sp))
+            for sp in (d["speeds"] or [None])]
+
+
+def write(cfg: StudyConfig, results: list[dict[str, Any]], out_root: Path, folder: Path
+          ) -> dict[str, Any]:
+    rows = [{"speed_rpm": r["speed_rpm"], **{k: v for k, v in r.items() if k != "speed_rpm"}}
+            for res in results for r in res["rows"]]
+    write_table_csv(folder / "indices.csv", rows, metadata={"study": cfg.name,
+                                                            "design": cfg.data["design"]})
+    figures = []
+    for res in results:
+        fig = plot_indices(res["ST"], names=res["names"], output_names=cfg.data["measures"],
+                           title=f"Total sensitivity indices (MDR), {cfg.data['problem']} "
+                                 f"{speed_tag(res['speed'])}")
+        name = f"indices_{speed_tag(res['speed'])}.png"
+        save_figure(fig, folder / name)
+        figures.append(name)
+    return {"figures": figures, "tables": ["indices.csv"]}

@@ -1,0 +1,93 @@
+"""Study kind ``modal``: natural frequencies and a Campbell diagram against engine orders.
+
+Config keys::
+
+    kind = "modal"
+    problem = "dmf"
+    designs = ["nominal", "table2_800rpm"]
+    speeds = { start = 600, stop = 2000, step = 50 }
+    orders = [1.5, 3.0, 4.5, 6.0]
+
+The linear model's modes do not depend on speed, so each design's natural frequencies are
+horizontal lines crossed by the order lines :math:`f = n\\, n_e / 60`; a crossing inside the
+speed range is a resonance the engine passes through. Outputs: ``modes.csv`` (design, mode,
+undamped and damped frequency [Hz], damping ratio), ``crossings.csv`` (design, order, mode,
+speed [rpm]), ``campbell_<design>.png``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt.errors import InputError
+from tvaopt.io import write_table_csv
+from tvaopt.plotting import campbell, campbell_crossings, save_figure
+from tvaopt.problems import load_problem
+from tvaopt.solvers import modal_analysis
+from tvaopt.studies.config import Checker, StudyConfig
+from tvaopt.studies.designs import DesignRef, _speed_stub, resolve
+from tvaopt.studies.kinds._common import Task, designs, problem_and_options, speeds
+
+KEYS = ("problem", "problem_options", "designs", "speeds", "orders")
+
+
+def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
+    problem, opts = problem_and_options(ck)
+    refs = designs(ck, problem)
+    sp = speeds(ck, default={"start": 600.0, "stop": 2000.0, "step": 50.0})
+    orders = ck.list("orders", [1.5, 3.0, 4.5, 6.0], item="number")
+    for o in orders:
+        if isinstance(o, bool) or not isinstance(o, int | float) or not o > 0:
+            raise InputError("orders", o, "engine orders > 0", where=ck.where)
+    data = {"problem": problem, "problem_options": opts, "designs": [r.to_dict() for r in refs],
+            "speeds": sp, "orders": [float(o) for o in orders]}
+    ck.finish(KEYS)
+    return data, tuple(r.from_study for r in refs if r.from_study)
+
+
+def run_modes(problem: str, opts: dict[str, Any], values: dict[str, float]) -> dict[str, Any]:
+    """Modes of one design (a task)."""
+    p = load_problem(problem, **{**_speed_stub(problem), **opts})
+    m = modal_analysis(p.model, p.decode(p.design_vector(values)[None]))
+    return {"undamped_hz": m.undamped_hz[0], "damped_hz": m.damped_hz[0],
+            "damping_ratio": m.damping_ratio[0]}
+
+
+def tasks(cfg: StudyConfig, out_root: Path) -> list[Task]:
+    d = cfg.data
+    out = []
+    for ref_d in d["designs"]:
+        ref = DesignRef.from_dict(ref_d)
+        problem, values = resolve(ref, d["problem"], out_root)
+        opts = d["problem_options"] if problem == d["problem"] else {}
+        out.append(Task(run_modes, (problem, opts, values), ref.label))
+    return out
+
+
+def write(cfg: StudyConfig, results: list[dict[str, Any]], out_root: Path, folder: Path
+          ) -> dict[str, Any]:
+    d = cfg.data
+    speeds_rpm = np.asarray(d["speeds"])
+    modes, crossings, figures = [], [], []
+    for ref, res in zip(d["designs"], results, strict=True):
+        label = ref["label"]
+        for j in range(res["undamped_hz"].size):
+            modes.append({"design": label, "mode": j + 1,
+                          "undamped_hz": float(res["undamped_hz"][j]),
+                          "damped_hz": float(res["damped_hz"][j]),
+                          "damping_ratio": float(res["damping_ratio"][j])})
+        for c in campbell_crossings(speeds_rpm, res["undamped_hz"], orders=d["orders"]):
+            crossings.append({"design": label, "order": c.order, "mode": c.mode + 1,
+                              "speed_rpm": c.speed_rpm, "freq_hz": c.freq_hz})
+        fig = campbell(speeds_rpm, res["undamped_hz"], orders=d["orders"],
+                       title=f"Campbell diagram: {label}")
+        safe = "".join(ch if ch.isalnum() else "_" for ch in label)
+        save_figure(fig, folder / f"campbell_{safe}.png")
+        figures.append(f"campbell_{safe}.png")
+    write_table_csv(folder / "modes.csv", modes, metadata={"study": cfg.name})
+    if crossings:
+        write_table_csv(folder / "crossings.csv", crossings, metadata={"study": cfg.name})
+    return {"figures": figures, "tables": ["modes.csv"] + (["crossings.csv"] * bool(crossings))}

@@ -1,0 +1,174 @@
+"""Study kind ``pareto``: problem x speeds x algorithm x seeds (paper Tables 2, 4; Eqs. 47-49).
+
+Config keys::
+
+    kind = "pareto"
+    problem = "dmf"
+    speeds = [800, 1000, 1200]     # prescribed-speed problems: one optimisation per speed
+    algorithm = "paper_ga"         # or [algorithm] name = "nsga2", pop_size = 100, ...
+    n_gen = 100                    # or n_evals = 10000 (budget per run)
+    seeds = [1]
+    [problem_options]              # load_problem overrides (objectives, bounds, constraints...)
+
+Outputs: ``fronts/front_<speed>_seed<k>.csv`` (+ JSON sidecar, through
+:func:`tvaopt.io.write_pareto`), ``fronts.json`` (index), ``best.csv`` (per speed and seed,
+the design minimising each objective, beside the problem's nominal design), ``fronts.png``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from tvaopt.compare.algorithms import ALGORITHMS, algorithm_parameters
+from tvaopt.compare.runner import run_one
+from tvaopt.errors import InputError, unknown_name
+from tvaopt.io import write_json, write_pareto, write_table_csv
+from tvaopt.plotting import pareto_fronts, save_figure
+from tvaopt.studies.config import Checker, StudyConfig
+from tvaopt.studies.kinds._common import (
+    Task,
+    build_problem,
+    check_problem,
+    problem_and_options,
+    problem_kind,
+    speed_tag,
+    speeds,
+)
+
+KEYS = ("problem", "problem_options", "speeds", "algorithm", "n_gen", "n_evals", "seeds")
+
+
+def parse_algorithm(ck: Checker, key: str = "algorithm") -> dict[str, Any]:
+    """``"name"`` or a table ``{name, <parameters>}``, parameters checked against the
+    algorithm's constructor."""
+    raw = ck.raw(key)
+    if isinstance(raw, str):
+        name, params = raw, {}
+    elif isinstance(raw, dict):
+        params = dict(raw)
+        name = params.pop("name", None)
+        if not isinstance(name, str):
+            raise InputError(f"{key}.name", name, "an algorithm name", where=ck.where)
+    else:
+        raise InputError(key, raw, "an algorithm name or a table {name = ..., ...}",
+                         where=ck.where)
+    if name not in ALGORITHMS:
+        raise unknown_name(key, name, ALGORITHMS, where=ck.where)
+    allowed = algorithm_parameters(name)
+    for p in params:
+        if p not in allowed:
+            raise InputError(f"{key}.{p}", params[p], f"a parameter of {name}: "
+                             + ", ".join(allowed), where=ck.where)
+    return {"name": name, "params": params}
+
+
+def budget(ck: Checker, algorithm: dict[str, Any]) -> int:
+    """Evaluations per run: ``n_evals``, or ``n_gen`` x the population size."""
+    if ck.has("n_gen") and ck.has("n_evals"):
+        raise InputError("n_gen", ck.raw("n_gen"), "either n_gen or n_evals, not both",
+                         where=ck.where)
+    if ck.has("n_evals"):
+        return int(ck.num("n_evals", positive=True, integer=True))
+    n_gen = ck.num("n_gen", 100, positive=True, integer=True)
+    pop = algorithm["params"].get("pop_size", 100)
+    return int(n_gen * pop)
+
+
+def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
+    problem, opts = problem_and_options(ck)
+    kind = problem_kind(problem)
+    sp = speeds(ck, default=None)
+    if kind == "prescribed" and sp is None:
+        raise InputError("speeds", None, f"the engine speeds [rpm] to optimise problem "
+                         f"{problem!r} at", where=ck.where)
+    if kind == "range" and sp is not None:
+        raise InputError("speeds", sp, f"no speeds for the range problem {problem!r} (use "
+                         "problem_options.speeds)", where=ck.where)
+    check_problem(problem, opts, None if sp is None else sp[0], ck.where)
+    algorithm = parse_algorithm(ck)
+    seeds = ck.list("seeds", [1], item="integer")
+    for s in seeds:
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            raise InputError("seeds", s, "integers >= 0 (0 is a seed)", where=ck.where)
+    data = {"problem": problem, "problem_options": opts, "speeds": sp,
+            "algorithm": algorithm, "n_evals": budget(ck, algorithm), "seeds": seeds}
+    ck.finish(KEYS)
+    return data, ()
+
+
+def run_front(problem: str, opts: dict[str, Any], speed: float | None, algorithm: str,
+              params: dict[str, Any], n_evals: int, seed: int, progress: Any = None
+              ) -> dict[str, Any]:
+    """One optimisation run (a task); returns plain arrays and settings."""
+    p = build_problem(problem, opts, speed)
+    rec = run_one(p, algorithm, params, seed, n_evals, problem_name=p.name,
+                  on_generation=progress)
+    return {"speed": speed, "seed": seed, "X": rec.X, "F": rec.F, "n_evals": rec.n_evals,
+            "n_evals_used": rec.n_evals_used, "wall_time": rec.wall_time,
+            "n_failed": p.n_failed}
+
+
+def tasks(cfg: StudyConfig, out_root: Path) -> list[Task]:
+    d = cfg.data
+    alg = d["algorithm"]
+    return [Task(run_front, (d["problem"], d["problem_options"], sp, alg["name"],
+                             alg["params"], d["n_evals"], seed),
+                 f"{speed_tag(sp)} seed {seed}", total=d["n_evals"])
+            for sp in (d["speeds"] or [None]) for seed in d["seeds"]]
+
+
+def write(cfg: StudyConfig, results: list[dict[str, Any]], out_root: Path, folder: Path
+          ) -> dict[str, Any]:
+    d = cfg.data
+    alg = d["algorithm"]
+    index = []
+    best_rows = []
+    fronts_for_plot: dict[str, np.ndarray] = {}
+    nominal_cache: dict[Any, np.ndarray] = {}
+    for r in results:
+        p = build_problem(d["problem"], d["problem_options"], r["speed"])
+        name = f"front_{speed_tag(r['speed'])}_seed{r['seed']}"
+        res = SimpleNamespace(X=r["X"], F=r["F"], exec_time=r["wall_time"], algorithm=None,
+                              problem=p)
+        _csv, _ = write_pareto(res, folder / "fronts" / f"{name}.csv", problem=p,
+                              seed=r["seed"], extra_metadata={
+                                  "study": cfg.name, "algorithm": alg["name"],
+                                  "algorithm_params": alg["params"], "n_evals": r["n_evals"],
+                                  "n_evals_used": r["n_evals_used"],
+                                  "failed_simulations": r["n_failed"]})
+        index.append({"speed": r["speed"], "seed": r["seed"], "file": f"fronts/{name}.csv",
+                      "n_points": len(r["F"])})
+        if "nominal" in p.named_designs and r["speed"] not in nominal_cache:
+            nominal_cache[r["speed"]] = p.measure(p.design_vector("nominal")[None],
+                                                  p.objective_names)[0]
+        for j, obj in enumerate(p.objective_names):
+            if len(r["F"]) == 0:
+                continue
+            i = int(np.argmin(r["F"][:, j]))
+            row = {"speed_rpm": np.nan if r["speed"] is None else r["speed"],
+                   "seed": r["seed"], "minimises": obj,
+                   **{v: float(r["X"][i, k]) for k, v in enumerate(p.var_names)},
+                   **{o: float(r["F"][i, k]) for k, o in enumerate(p.objective_names)}}
+            if r["speed"] in nominal_cache:
+                row.update({f"nominal_{o}": float(nominal_cache[r["speed"]][k])
+                            for k, o in enumerate(p.objective_names)})
+            best_rows.append(row)
+        if r["seed"] == d["seeds"][0] and p.n_obj == 2:
+            fronts_for_plot[speed_tag(r["speed"]).replace("rpm", " rpm")] = r["F"]
+    write_json(folder / "fronts.json", {"problem": d["problem"], "fronts": index})
+    units = dict(zip(p.var_names, p.var_units, strict=True))
+    units.update(dict(zip(p.objective_names, p.objective_units, strict=True)))
+    write_table_csv(folder / "best.csv", best_rows, metadata={"study": cfg.name})
+    figures = []
+    if fronts_for_plot:
+        fig = pareto_fronts(fronts_for_plot, f"{p.objective_names[0]} [{p.objective_units[0]}]",
+                            f"{p.objective_names[1]} [{p.objective_units[1]}]",
+                            title=f"Pareto fronts: {d['problem']} ({alg['name']}, seed "
+                                  f"{d['seeds'][0]})")
+        save_figure(fig, folder / "fronts.png")
+        figures.append("fronts.png")
+    return {"figures": figures, "tables": ["best.csv"], "n_runs": len(results)}

@@ -1,0 +1,101 @@
+"""Study kind ``sweep``: measures of given designs against engine speed (paper Figs 14, 16).
+
+Config keys::
+
+    kind = "sweep"
+    problem = "dmf_range"          # supplies the model, scenario and named designs
+    speeds = { start = 600, stop = 2000, step = 10 }
+    measures = ["std_Tg"]
+    designs = ["nominal", "eq47_min_F1",
+               { design = "eq49_min_F1", problem = "dmf_tmd_range" },
+               { from = "dmf_range_pareto", best = "std_Tg", label = "optimised here" }]
+
+Outputs: ``sweep.csv`` (speed, design, one column per measure; also the speed integral of
+each, Eq. 44, in ``integrals.csv``), ``<measure>_vs_speed.png``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt.errors import InputError
+from tvaopt.io import write_table_csv
+from tvaopt.measures import measure_names, speed_integral, unit_of
+from tvaopt.plotting import measure_vs_speed, save_figure
+from tvaopt.problems import load_problem
+from tvaopt.solvers import evaluate
+from tvaopt.studies.config import Checker, StudyConfig
+from tvaopt.studies.designs import DesignRef, _speed_stub, resolve
+from tvaopt.studies.kinds._common import Task, designs, problem_and_options, speeds
+
+KEYS = ("problem", "problem_options", "speeds", "measures", "designs")
+
+
+def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
+    problem, opts = problem_and_options(ck)
+    sp = speeds(ck)
+    if len(sp) < 2:
+        raise InputError("speeds", sp, "at least 2 speeds for a sweep", where=ck.where)
+    refs = designs(ck, problem)
+    measures = ck.list("measures", ["std_Tg"])
+    for r in refs:
+        p = load_problem(r.problem or problem, **_speed_stub(r.problem or problem))
+        for m in measures:
+            if m not in measure_names(p.model):
+                raise InputError("measures", m, f"measure names of model {p.model.name}: "
+                                 + ", ".join(measure_names(p.model)), where=ck.where)
+    data = {"problem": problem, "problem_options": opts, "speeds": sp, "measures": measures,
+            "designs": [r.to_dict() for r in refs]}
+    ck.finish(KEYS)
+    return data, tuple(r.from_study for r in refs if r.from_study)
+
+
+def run_curve(problem: str, opts: dict[str, Any], values: dict[str, float],
+              speeds_rpm: list[float], measures: list[str]) -> dict[str, np.ndarray]:
+    """Measures of one design at every speed (a task), (S,) each."""
+    p = load_problem(problem, **{**_speed_stub(problem), **opts})
+    params = p.decode(p.design_vector(values)[None])
+    vals, _ = evaluate(p.model, params, speeds_rpm, measures, scenario=p.spec.scenario,
+                       solver=p.spec.solver, **p.solver_options)
+    return {m: vals[m][0] for m in measures}
+
+
+def tasks(cfg: StudyConfig, out_root: Path) -> list[Task]:
+    d = cfg.data
+    out = []
+    for ref_d in d["designs"]:
+        ref = DesignRef.from_dict(ref_d)
+        problem, values = resolve(ref, d["problem"], out_root)
+        opts = d["problem_options"] if problem == d["problem"] else {}
+        out.append(Task(run_curve, (problem, opts, values, d["speeds"], d["measures"]),
+                        ref.label))
+    return out
+
+
+def write(cfg: StudyConfig, results: list[dict[str, np.ndarray]], out_root: Path,
+          folder: Path) -> dict[str, Any]:
+    d = cfg.data
+    labels = [r["label"] for r in d["designs"]]
+    rows, integrals = [], []
+    for label, res in zip(labels, results, strict=True):
+        for i, s in enumerate(d["speeds"]):
+            rows.append({"speed_rpm": s, "design": label,
+                         **{m: float(res[m][i]) for m in d["measures"]}})
+        integrals.append({"design": label, **{
+            m: float(speed_integral(res[m], np.asarray(d["speeds"]))) for m in d["measures"]}})
+    write_table_csv(folder / "sweep.csv", rows, metadata={"study": cfg.name})
+    write_table_csv(folder / "integrals.csv", integrals,
+                    metadata={"study": cfg.name, "note": "trapezoid over the sweep speeds"})
+    figures = []
+    for m in d["measures"]:
+        u = unit_of(m)
+        fig = measure_vs_speed(d["speeds"], {lab: res[m] for lab, res in
+                                             zip(labels, results, strict=True)},
+                               f"{m} [{u}]")
+        save_figure(fig, folder / f"{m}_vs_speed.png")
+        figures.append(f"{m}_vs_speed.png")
+    return {"figures": figures, "tables": ["sweep.csv", "integrals.csv"],
+            "integrals": integrals}

@@ -1,0 +1,156 @@
+"""``report.md``: each study's figures and tables, and the paper's results beside ours.
+
+Studies declare what they reproduce with ``[report] paper = "..."``:
+
+``table2`` / ``table4``
+    ``pareto`` studies of ``dmf`` / ``dmf_tmd`` at prescribed speeds (min std(Tg) per speed).
+``eq47`` / ``eq49``
+    ``pareto`` studies of ``dmf_range`` / ``dmf_tmd_range`` (the F1-minimising design, the
+    40% claim of Section 7, the TMD improvement).
+Anything else is listed with its figures.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tvaopt import paper
+from tvaopt.io import atomic_write_text, read_json, read_table_csv
+
+INCONSISTENCIES = [
+    "Table 4 at 1400 rpm gives c0* = 0.7 N m s/rad, outside Table 3's bounds [0.01, 0.08]; "
+    "probably 0.07 (the problem file's named design uses 0.07).",
+    "Table 2 at 800 rpm gives Jp* = 3.6 kg m^2; Eq. 41 gives 3.1 for what is described as "
+    "the same design.",
+    "Table 4's TMD parameters are rounded to two digits; with so little damping the TMD's "
+    "tuning is sharp, so rounded values need not re-score to the table's std.",
+    "The paper does not state the time span, initial state or sampling behind its std "
+    "values; tvaopt uses the transient from static equilibrium over [0, 0.6] s (see README).",
+]
+
+
+def _pct(a: float, b: float) -> str:
+    return f"{100 * (a / b - 1):+.1f}%"
+
+
+def _best_by_speed(folder: Path, objective: str = "std_Tg") -> dict[float, dict[str, Any]]:
+    """Rows of best.csv minimising ``objective``, the best seed per speed."""
+    t = read_table_csv(folder / "best.csv")
+    out: dict[float, dict[str, Any]] = {}
+    for i in range(len(t["seed"])):
+        if t["minimises"][i] != objective:
+            continue
+        row = {k: v[i] for k, v in t.items()}
+        sp = float(row["speed_rpm"])
+        if sp not in out or row[objective] < out[sp][objective]:
+            out[sp] = row
+    return out
+
+
+def _table2(folder: Path) -> list[str]:
+    best = _best_by_speed(folder)
+    lines = ["| n_e [rpm] | k1* | c1* | Jp* | Js* | min std(Tg) [N m] | paper | diff | "
+             "nominal std(Tg) [N m] | paper | diff |", "|---|---|---|---|---|---|---|---|---|"
+             "---|---|"]
+    worst = 0.0
+    for sp, k1, c1, jp, js, p_min, p_nom in paper.TABLE2:
+        r = best.get(float(sp))
+        if r is None:
+            continue
+        worst = max(worst, abs(r["std_Tg"] / p_min - 1), abs(r["nominal_std_Tg"] / p_nom - 1))
+        lines.append(
+            f"| {sp} | {r['k1']:.0f} ({k1}) | {r['c1']:.0f} ({c1}) | {r['Jp']:.2f} ({jp}) | "
+            f"{r['Js']:.2f} ({js}) | {r['std_Tg']:.1f} | {p_min} | {_pct(r['std_Tg'], p_min)} |"
+            f" {r['nominal_std_Tg']:.1f} | {p_nom} | {_pct(r['nominal_std_Tg'], p_nom)} |")
+    lines.append("")
+    lines.append(f"Design values: tvaopt's optimum (the paper's in brackets). Largest "
+                 f"|difference| of the std(Tg) columns: {100 * worst:.1f}% (target: 20%).")
+    ratios = [r["nominal_std_Tg"] / r["std_Tg"] for r in best.values()]
+    if ratios:
+        lines.append(f"Optimised vs nominal std(Tg): up to {max(ratios):.2f}x lower "
+                     "(paper: up to three times).")
+    return lines
+
+
+def _table4(folder: Path, dmf_folder: Path | None) -> list[str]:
+    best = _best_by_speed(folder)
+    dmf_best = _best_by_speed(dmf_folder) if dmf_folder is not None else {}
+    lines = ["| n_e [rpm] | min std(Tg) DMF+TMD [N m] | paper | diff | DMF alone (tvaopt) | "
+             "TMD gain |", "|---|---|---|---|---|---|"]
+    for row in paper.TABLE4:
+        sp, p_min = row[0], row[-1]
+        r = best.get(float(sp))
+        if r is None:
+            continue
+        d = dmf_best.get(float(sp))
+        dmf_col = f"{d['std_Tg']:.1f}" if d else "-"
+        gain = f"{d['std_Tg'] / r['std_Tg']:.2f}x" if d else "-"
+        lines.append(f"| {sp} | {r['std_Tg']:.1f} | {p_min} | {_pct(r['std_Tg'], p_min)} | "
+                     f"{dmf_col} | {gain} |")
+    lines.append("")
+    lines.append("Paper: the TMD lowers std(Tg) by up to two times (800-1200 rpm).")
+    return lines
+
+
+def _range(folder: Path, eq: dict[str, float], eq_name: str) -> tuple[list[str], float]:
+    best = _best_by_speed(folder)
+    r = next(iter(best.values()))
+    names = list(eq)
+    lines = ["| | " + " | ".join(names) + " | F1 [N m rpm] | F2 [N m rpm] |",
+             "|---" * (len(names) + 3) + "|",
+             "| tvaopt, F1-minimising | " + " | ".join(f"{r[n]:.4g}" for n in names)
+             + f" | {r['std_Tg']:.4g} | {r['std_Tf']:.4g} |",
+             f"| paper {eq_name} | " + " | ".join(f"{eq[n]:.4g}" for n in names) + " | | |"]
+    lines.append("")
+    nom = r.get("nominal_std_Tg", np.nan)
+    red = 1 - r["std_Tg"] / nom
+    lines.append(f"F1 of the nominal design: {nom:.4g} N m rpm; the optimum lowers F1 by "
+                 f"**{100 * red:.1f}%** (paper, Section 7: up to 40%).")
+    return lines, float(r["std_Tg"])
+
+
+def write_report(out: Path) -> Path:
+    """Write ``out/report.md`` from the finished studies' manifests."""
+    out = Path(out)
+    studies = []
+    for m in sorted(out.glob("*/manifest.json")):
+        studies.append((m.parent, read_json(m)))
+    by_paper = {s[1].get("report", {}).get("paper"): s[0] for s in studies}
+    lines = ["# tvaopt run report", "",
+             f"Output folder `{out}`; {len(studies)} finished studies. Paper: Berbyuk (2019), "
+             "Vibration 2(3) 240-264.", ""]
+    if "table2" in by_paper:
+        lines += ["## Table 2: DMF at prescribed speeds", "", *_table2(by_paper["table2"])]
+        lines += [""]
+    if "table4" in by_paper:
+        lines += ["## Table 4: DMF with a TMD at prescribed speeds", ""]
+        lines += [*_table4(by_paper["table4"], by_paper.get("table2")), ""]
+    f1 = {}
+    for key, eq, title in (("eq47", paper.EQ47_F1, "Eq. 47"),
+                           ("eq49", paper.EQ49_TMD, "Eq. 49")):
+        if key in by_paper:
+            lines += [f"## {title}: optimisation over 600-2000 rpm", ""]
+            body, f1[key] = _range(by_paper[key], eq, title)
+            lines += [*body, ""]
+    if "eq47" in f1 and "eq49" in f1:
+        verdict = "improves" if f1["eq49"] < f1["eq47"] else "does NOT improve"
+        gain = 100 * (1 - f1["eq49"] / f1["eq47"])
+        lines += [f"TMD over the speed range: best F1 {f1['eq49']:.4g} (DMF+TMD) vs "
+                  f"{f1['eq47']:.4g} (DMF): the TMD {verdict} the optimised DMF, by "
+                  f"{gain:.1f}% (paper: it enhances attenuation, Fig. 16).", ""]
+    lines += ["## Studies", ""]
+    for folder, man in studies:
+        lines += [f"### {man['study']} ({man['kind']}, {man['seconds']:.1f} s)", ""]
+        summ = man.get("summary", {})
+        for t in summ.get("tables", []):
+            lines.append(f"- table: [`{folder.name}/{t}`]({folder.name}/{t})")
+        for fig in summ.get("figures", []):
+            lines += ["", f"![{fig}]({folder.name}/{fig})"]
+        lines.append("")
+    lines += ["## Notes on the paper's numbers", ""] + [f"- {x}" for x in INCONSISTENCIES]
+    path = out / "report.md"
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return path
