@@ -109,8 +109,9 @@ def main() -> None:
             comp = compare_on_problem(batched, "nominal", DMF_FUNCTIONALS, N_mdr=args.mdr_N,
                                       N_sobol=args.sobol_N, seed=args.seed)
             t_cmp = time.perf_counter() - t0
-            # The MDR of the stacked batch is the MDR alone: chunking changes nothing.
-            same = np.array_equal(res["ST"], comp.mdr["ST"])
+            # The MDR designs stacked on the Sobol' sample and chunked give the MDR alone
+            # (the solver's values do not depend on the batch, to rounding).
+            same = float(np.abs(res["ST"] - comp.mdr["ST"]).max())
             print("\n".join(table(comp, speed)))
             dST = np.abs(comp.mdr["ST"] - comp.sobol["ST"])
             excess = dST - comp.sobol["ST_conf"]
@@ -118,7 +119,7 @@ def main() -> None:
                   f"{comp.sobol['evaluations']} (N (m + 2))")
             print(f"time: MDR alone {t_mdr:.2f} s; MDR + Sobol {t_cmp:.1f} s "
                   f"({args.jobs} process(es), {batched.calls} chunks); "
-                  f"MDR alone == MDR in the batch: {same}")
+                  f"max |ST(MDR alone) - ST(MDR in the batch)| = {same:.1e}")
             summary.append((speed, dST.max(), dST[:, :3].max(), dST[:, 3:].max(),
                             comp.sobol["ST_conf"].max(), excess.max(), t_cmp))
             rows += [{"speed_rpm": speed, **r, "abs_dST": abs(r["mdr_ST"] - r["sobol_ST"])}

@@ -19,6 +19,7 @@ import numpy as np
 
 from tvaopt import paper
 from tvaopt.io import atomic_write_text, read_json, read_table_csv
+from tvaopt.studies.kinds import kind_module
 
 INCONSISTENCIES = [
     "Table 4 at 1400 rpm gives c0* = 0.7 N m s/rad, outside Table 3's bounds [0.01, 0.08]; "
@@ -144,6 +145,9 @@ def write_report(out: Path) -> Path:
     lines += ["## Studies", ""]
     for folder, man in studies:
         lines += [f"### {man['study']} ({man['kind']}, {man['seconds']:.1f} s)", ""]
+        hook = getattr(kind_module(man["kind"]), "report_lines", None)
+        if hook is not None:  # a kind may add its own section (e.g. compare: statistics)
+            lines += [*hook(folder, man), ""]
         summ = man.get("summary", {})
         for t in summ.get("tables", []):
             lines.append(f"- table: [`{folder.name}/{t}`]({folder.name}/{t})")
