@@ -56,7 +56,7 @@ def check_problem(name: str, opts: dict[str, Any], speed: float | None, where: s
     try:
         return build_problem(name, opts, speed)
     except InputError as exc:
-        raise InputError(f"problem_options ({exc.field})", exc.value, exc.allowed,
+        raise InputError(f"problem_options.{exc.field}", exc.value, exc.allowed,
                          where=where) from None
 
 
@@ -71,8 +71,8 @@ def build_problem(name: str, opts: dict[str, Any], speed: float | None) -> Absor
 def speeds(ck: Checker, key: str = "speeds", default: Any = ...) -> list[float] | None:
     """A list of speeds [rpm] or ``{start, stop, step}``."""
     v = ck.raw(key, default)
-    if v is None or (v is default and not ck.has(key)):
-        return v
+    if v is None:
+        return None
     if isinstance(v, list) and len(v) == 1:
         x = v[0]
         if isinstance(x, bool) or not isinstance(x, int | float) or not x > 0:

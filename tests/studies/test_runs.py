@@ -1,0 +1,172 @@
+"""Study runs: outputs, resume after interruption, reproducibility, Dask equals serial, CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tvaopt.cli import main
+from tvaopt.io import read_pareto, read_table_csv
+from tvaopt.studies import run
+
+CONFIGS = {
+    "a_pareto.toml": """
+version = 1
+kind = "pareto"
+name = "tiny_pareto"
+problem = "dmf"
+speeds = [800, 1400]
+algorithm = { name = "nsga2", pop_size = 12 }
+n_gen = 5
+seeds = [0, 3]
+[report]
+paper = "table2"
+""",
+    "b_sweep.toml": """
+version = 1
+kind = "sweep"
+name = "tiny_sweep"
+problem = "dmf"
+speeds = { start = 700, stop = 1500, step = 100 }
+measures = ["std_Tg", "ptp_twist"]
+designs = ["nominal", { from = "tiny_pareto", best = "std_Tg", speed = 800, label = "opt800" }]
+""",
+    "c_gsa.toml": """
+version = 1
+kind = "gsa"
+name = "tiny_gsa"
+problem = "dmf"
+speeds = [1200]
+design = "nominal"
+measures = ["std_Tg", "std_Tf"]
+N = 4
+""",
+    "d_modal.toml": """
+version = 1
+kind = "modal"
+name = "tiny_modal"
+problem = "dmf"
+designs = ["nominal"]
+""",
+    "e_timeseries.toml": """
+version = 1
+kind = "timeseries"
+name = "tiny_ts"
+problem = "dmf"
+speeds = [800]
+signals = ["Tg", "twist"]
+t_end = 0.1
+designs = ["nominal", { from = "tiny_pareto", best = "std_Tg", label = "opt" }]
+engine_torque = true
+""",
+}
+
+
+@pytest.fixture
+def configs(tmp_path: Path) -> Path:
+    folder = tmp_path / "configs"
+    folder.mkdir()
+    for name, text in CONFIGS.items():
+        (folder / name).write_text(text)
+    return folder
+
+
+def csv_files(root: Path) -> dict[str, bytes]:
+    return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*.csv"))}
+
+
+def test_run_writes_every_study(configs, tmp_path):
+    out = tmp_path / "out"
+    outcomes = run([configs], out, workers=1, quiet=True)
+    assert [o.status for o in outcomes] == ["done"] * 5
+    assert [o.name for o in outcomes][0] == "tiny_pareto"  # dependencies first
+    front = read_pareto(out / "tiny_pareto" / "fronts" / "front_800rpm_seed0.csv")
+    assert front.metadata["extra"]["algorithm"] == "nsga2"
+    assert front.metadata["problem"]["speed"] == 800.0
+    sweep = read_table_csv(out / "tiny_sweep" / "sweep.csv")
+    opt = sweep["std_Tg"][sweep["design"] == "opt800"]
+    nom = sweep["std_Tg"][sweep["design"] == "nominal"]
+    assert opt[sweep["speed_rpm"][sweep["design"] == "opt800"] == 800][0] < nom[0]
+    gsa = read_table_csv(out / "tiny_gsa" / "indices.csv")
+    assert set(gsa["input"]) == {"k1", "c1", "Jp", "Js"} and np.all(gsa["mdr_evaluations"] == 17)
+    assert (out / "tiny_modal" / "campbell_nominal.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "tiny_ts" / "engine_torque.png").is_file()
+    report = (out / "report.md").read_text()
+    assert "## Table 2" in report and "tiny_pareto/fronts.png" in report
+    manifest = json.loads((out / "tiny_pareto" / "manifest.json").read_text())
+    assert manifest["summary"]["n_runs"] == 4
+    assert (out / "tiny_pareto" / "config.toml").read_text() == CONFIGS["a_pareto.toml"]
+
+
+def test_rerun_skips_finished_and_is_identical(configs, tmp_path):
+    out1, out2 = tmp_path / "o1", tmp_path / "o2"
+    run([configs], out1, workers=1, quiet=True)
+    run([configs], out2, workers=1, quiet=True)
+    assert csv_files(out1) == csv_files(out2)
+    again = run([configs], out1, workers=1, quiet=True)
+    assert {o.status for o in again} == {"skipped"}
+    forced = run([configs / "c_gsa.toml"], out1, workers=1, quiet=True, force=True)
+    assert forced[0].status == "done"
+
+
+def test_interrupted_run_resumes_to_identical_results(configs, tmp_path, monkeypatch):
+    reference = tmp_path / "ref"
+    run([configs], reference, workers=1, quiet=True)
+
+    import tvaopt.studies.kinds.gsa as gsa_kind
+    real_write = gsa_kind.write
+
+    def interrupted(cfg, results, out_root, folder):
+        real_write(cfg, results, out_root, folder)  # half the study's files are written...
+        raise KeyboardInterrupt  # ...then Ctrl-C
+
+    out = tmp_path / "out"
+    monkeypatch.setattr(gsa_kind, "write", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run([configs], out, workers=1, quiet=True)
+    assert not (out / "tiny_gsa").exists()
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no partial folder
+    finished_before = {p.name for p in out.iterdir() if (p / "manifest.json").is_file()}
+    assert "tiny_pareto" in finished_before
+    monkeypatch.setattr(gsa_kind, "write", real_write)
+    outcomes = run([configs], out, workers=1, quiet=True)
+    status = {o.name: o.status for o in outcomes}
+    assert status["tiny_gsa"] == "done"
+    assert all(status[n] == "skipped" for n in finished_before)
+    assert csv_files(out) == csv_files(reference)
+
+
+def test_local_processes_and_dask_equal_serial(configs, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    serial = tmp_path / "serial"
+    run([configs / "a_pareto.toml"], serial, workers=1, quiet=True)
+    procs = tmp_path / "procs"
+    run([configs / "a_pareto.toml"], procs, workers=2, quiet=True)
+    assert csv_files(serial) == csv_files(procs)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        viadask = tmp_path / "dask"
+        run([configs / "a_pareto.toml"], viadask, dask=client, quiet=True)
+    assert csv_files(serial) == csv_files(viadask)
+
+
+def test_cli_evaluate_list_report(tmp_path, capsys):
+    assert main(["evaluate", "dmf", "--design", "k1=12732,c1=30,Jp=1.8,Js=0.9",
+                 "--speed", "800", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["measures"]["std_Tg"]["value"] == pytest.approx(101.5147, rel=1e-5)
+    assert main(["evaluate", "dmf_range", "--design", "eq47_min_F1",
+                 "--measures", "std_Tg"]) == 0
+    assert "N m rpm" in capsys.readouterr().out
+    assert main(["evaluate", "dmf", "--design", "k1=12732", "--speed", "800"]) == 2
+    assert "design = 'c1'" in capsys.readouterr().err
+    assert main(["evaluate", "dmf", "--design", "nominal"]) == 2
+    assert "speed" in capsys.readouterr().err
+    assert main(["list"]) == 0
+    listing = capsys.readouterr().out
+    assert "dmf_tmd_range" in listing and "agemoea2" in listing and "timeseries" in listing
+    assert main(["report", str(tmp_path / "nothing")]) == 2
