@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from tvaopt.errors import InputError, SimulationError, TvaoptError
 from tvaopt.model import MODELS, dmf, dmf_tmd, get_model, tmf
+from tvaopt.problems import load_problem
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, modal_analysis, simulate
 
@@ -16,5 +17,6 @@ __version__ = "0.1.0"
 
 __all__ = [
     "MODELS", "InputError", "Scenario", "SimulationError", "TvaoptError", "__version__",
-    "dmf", "dmf_tmd", "evaluate", "get_model", "modal_analysis", "simulate", "tmf",
+    "dmf", "dmf_tmd", "evaluate", "get_model", "load_problem", "modal_analysis", "simulate",
+    "tmf",
 ]
