@@ -25,7 +25,7 @@ from pymoo.optimize import minimize
 from tvaopt.problems import load_problem
 
 
-def timed(f, *args, repeat: int = 1, **kwargs):  # noqa: ANN001, ANN201
+def timed(f, *args, repeat: int = 1, **kwargs):
     best, out = np.inf, None
     for _ in range(repeat):
         t0 = time.perf_counter()

@@ -82,7 +82,7 @@ def test_run_writes_every_study(configs, tmp_path):
     out = tmp_path / "out"
     outcomes = run([configs], out, workers=1, quiet=True)
     assert [o.status for o in outcomes] == ["done"] * 5
-    assert [o.name for o in outcomes][0] == "tiny_pareto"  # dependencies first
+    assert next(o.name for o in outcomes) == "tiny_pareto"  # dependencies first
     front = read_pareto(out / "tiny_pareto" / "fronts" / "front_800rpm_seed0.csv")
     assert front.metadata["extra"]["algorithm"] == "nsga2"
     assert front.metadata["problem"]["speed"] == 800.0
