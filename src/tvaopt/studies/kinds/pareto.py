@@ -8,6 +8,7 @@ Config keys::
     algorithm = "paper_ga"         # or [algorithm] name = "nsga2", pop_size = 100, ...
     n_gen = 100                    # or n_evals = 10000 (budget per run)
     seeds = [1]
+    compare_with = "pareto_dmf"    # optional: overlay that study's fronts, dotted (Fig. 12)
     [problem_options]              # load_problem overrides (objectives, bounds, constraints...)
 
 Outputs: ``fronts/front_<speed>_seed<k>.csv`` (+ JSON sidecar, through
@@ -26,7 +27,7 @@ import numpy as np
 from tvaopt.compare.algorithms import ALGORITHMS, algorithm_parameters
 from tvaopt.compare.runner import run_one
 from tvaopt.errors import InputError, unknown_name
-from tvaopt.io import write_json, write_pareto, write_table_csv
+from tvaopt.io import read_json, read_pareto, write_json, write_pareto, write_table_csv
 from tvaopt.plotting import pareto_fronts, save_figure
 from tvaopt.studies.config import Checker, StudyConfig
 from tvaopt.studies.kinds._common import (
@@ -39,7 +40,8 @@ from tvaopt.studies.kinds._common import (
     speeds,
 )
 
-KEYS = ("problem", "problem_options", "speeds", "algorithm", "n_gen", "n_evals", "seeds")
+KEYS = ("problem", "problem_options", "speeds", "algorithm", "n_gen", "n_evals", "seeds",
+        "compare_with")
 
 
 def parse_algorithm(ck: Checker, key: str = "algorithm") -> dict[str, Any]:
@@ -94,10 +96,12 @@ def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
     for s in seeds:
         if isinstance(s, bool) or not isinstance(s, int) or s < 0:
             raise InputError("seeds", s, "integers >= 0 (0 is a seed)", where=ck.where)
+    compare_with = ck.str("compare_with", None)
     data = {"problem": problem, "problem_options": opts, "speeds": sp,
-            "algorithm": algorithm, "n_evals": budget(ck, algorithm), "seeds": seeds}
+            "algorithm": algorithm, "n_evals": budget(ck, algorithm), "seeds": seeds,
+            "compare_with": compare_with}
     ck.finish(KEYS)
-    return data, ()
+    return data, (() if compare_with is None else (compare_with,))
 
 
 def run_front(problem: str, opts: dict[str, Any], speed: float | None, algorithm: str,
@@ -165,10 +169,26 @@ def write(cfg: StudyConfig, results: list[dict[str, Any]], out_root: Path, folde
     write_table_csv(folder / "best.csv", best_rows, metadata={"study": cfg.name})
     figures = []
     if fronts_for_plot:
+        other = _other_fronts(out_root, d.get("compare_with"), set(fronts_for_plot))
         fig = pareto_fronts(fronts_for_plot, f"{p.objective_names[0]} [{p.objective_units[0]}]",
                             f"{p.objective_names[1]} [{p.objective_units[1]}]",
                             title=f"Pareto fronts: {d['problem']} ({alg['name']}, seed "
-                                  f"{d['seeds'][0]})")
+                                  f"{d['seeds'][0]})", compare=other or None,
+                            compare_label=d.get("compare_with"), marker="*" if other else "o")
         save_figure(fig, folder / "fronts.png")
         figures.append("fronts.png")
     return {"figures": figures, "tables": ["best.csv"], "n_runs": len(results)}
+
+
+def _other_fronts(out_root: Path, study: str | None, labels: set[str]) -> dict[str, np.ndarray]:
+    """First-seed fronts of another pareto study, for the labels (speeds) shown here."""
+    if study is None:
+        return {}
+    index = read_json(out_root / study / "fronts.json")
+    first = min(r["seed"] for r in index["fronts"])
+    out = {}
+    for r in index["fronts"]:
+        label = speed_tag(r["speed"]).replace("rpm", " rpm")
+        if r["seed"] == first and label in labels:
+            out[label] = read_pareto(out_root / study / r["file"]).F
+    return out
