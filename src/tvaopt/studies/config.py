@@ -140,14 +140,12 @@ class Checker:
             raise InputError(self._key(key), v, "a table", where=self.where)
         return dict(v)
 
-    def finish(self, allowed: Sequence[str] | None = None) -> None:
-        """Reject keys that were never read (unknown options are errors)."""
-        allowed = list(self.used) if allowed is None else list(allowed)
+    def finish(self, allowed: Sequence[str] = ()) -> None:
+        """Reject keys that are neither ``allowed`` nor read (unknown options are errors)."""
+        known = sorted(set(allowed) | self.used)
         for key in self.t:
-            if key not in allowed and key not in self.used:
-                raise unknown_name(self._key("key") if not self.prefix else
-                                   self.prefix.rstrip("."), key,
-                                   sorted(set(allowed) | self.used), where=self.where)
+            if key not in known:
+                raise unknown_name(self._key("key"), key, known, where=self.where)
 
 
 def read_toml(path: Path) -> dict[str, Any]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +11,7 @@ from tvaopt.errors import InputError
 from tvaopt.problems import AbsorberProblem, load_problem, resolve_problem_path
 from tvaopt.problems.spec import load_spec, parse_speeds
 from tvaopt.studies.config import Checker
-from tvaopt.studies.designs import DesignRef, check_named, parse_ref
+from tvaopt.studies.designs import DesignRef, check_named, parse_ref, resolve
 
 PROBLEM_OPTION_KEYS = ("objectives", "response", "t_end", "t_start", "solver", "bounds",
                        "constraints", "solver_options", "scenario", "quadrature",
@@ -104,3 +104,21 @@ def speed_tag(speed: float | None) -> str:
 def rel(path: Path, root: Path) -> str:
     """Path relative to the study folder, POSIX style."""
     return path.relative_to(root).as_posix()
+
+
+def resolved_designs(data: dict[str, Any], out_root: Path, speed: float | None = None
+                     ) -> list[tuple[DesignRef, str, dict[str, Any], dict[str, float]]]:
+    """``(ref, problem, problem_options, values)`` for each design of a study's ``designs``.
+
+    A design of another problem gets that problem's defaults (not this study's options).
+    ``speed`` fills in ``from`` references that give none (designs optimised per speed).
+    """
+    out = []
+    for ref_d in data["designs"]:
+        ref = DesignRef.from_dict(ref_d)
+        if speed is not None and ref.from_study is not None and ref.speed is None:
+            ref = replace(ref, speed=speed)
+        problem, values = resolve(ref, data["problem"], out_root)
+        opts = data["problem_options"] if problem == data["problem"] else {}
+        out.append((ref, problem, opts, values))
+    return out

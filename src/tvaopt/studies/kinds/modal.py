@@ -28,8 +28,14 @@ from tvaopt.plotting import campbell, campbell_crossings, save_figure
 from tvaopt.problems import load_problem
 from tvaopt.solvers import modal_analysis
 from tvaopt.studies.config import Checker, StudyConfig
-from tvaopt.studies.designs import DesignRef, _speed_stub, resolve
-from tvaopt.studies.kinds._common import Task, designs, problem_and_options, speeds
+from tvaopt.studies.designs import _speed_stub
+from tvaopt.studies.kinds._common import (
+    Task,
+    designs,
+    problem_and_options,
+    resolved_designs,
+    speeds,
+)
 
 KEYS = ("problem", "problem_options", "designs", "speeds", "orders")
 
@@ -57,14 +63,8 @@ def run_modes(problem: str, opts: dict[str, Any], values: dict[str, float]) -> d
 
 
 def tasks(cfg: StudyConfig, out_root: Path) -> list[Task]:
-    d = cfg.data
-    out = []
-    for ref_d in d["designs"]:
-        ref = DesignRef.from_dict(ref_d)
-        problem, values = resolve(ref, d["problem"], out_root)
-        opts = d["problem_options"] if problem == d["problem"] else {}
-        out.append(Task(run_modes, (problem, opts, values), ref.label))
-    return out
+    return [Task(run_modes, (problem, opts, values), ref.label)
+            for ref, problem, opts, values in resolved_designs(cfg.data, out_root)]
 
 
 def write(cfg: StudyConfig, results: list[dict[str, Any]], out_root: Path, folder: Path

@@ -17,7 +17,6 @@ speed. Outputs: ``timeseries_<speed>.csv`` (t, and one column per design and sig
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +30,15 @@ from tvaopt.plotting import save_figure, time_histories
 from tvaopt.problems import load_problem
 from tvaopt.solvers import simulate
 from tvaopt.studies.config import Checker, StudyConfig
-from tvaopt.studies.designs import DesignRef, _speed_stub, resolve
-from tvaopt.studies.kinds._common import Task, designs, problem_and_options, speed_tag, speeds
+from tvaopt.studies.designs import _speed_stub
+from tvaopt.studies.kinds._common import (
+    Task,
+    designs,
+    problem_and_options,
+    resolved_designs,
+    speed_tag,
+    speeds,
+)
 
 KEYS = ("problem", "problem_options", "speeds", "signals", "designs", "t_end",
         "engine_torque")
@@ -69,17 +75,10 @@ def run_series(problem: str, opts: dict[str, Any], values: dict[str, float], spe
 
 def tasks(cfg: StudyConfig, out_root: Path) -> list[Task]:
     d = cfg.data
-    out = []
-    for sp in d["speeds"]:
-        for ref_d in d["designs"]:
-            ref = DesignRef.from_dict(ref_d)
-            if ref.from_study is not None and ref.speed is None:
-                ref = replace(ref, speed=sp)
-            problem, values = resolve(ref, d["problem"], out_root)
-            opts = d["problem_options"] if problem == d["problem"] else {}
-            out.append(Task(run_series, (problem, opts, values, sp, d["signals"], d["t_end"]),
-                            f"{ref.label} {speed_tag(sp)}"))
-    return out
+    return [Task(run_series, (problem, opts, values, sp, d["signals"], d["t_end"]),
+                 f"{ref.label} {speed_tag(sp)}")
+            for sp in d["speeds"]
+            for ref, problem, opts, values in resolved_designs(d, out_root, speed=sp)]
 
 
 def write(cfg: StudyConfig, results: list[dict[str, np.ndarray]], out_root: Path,
