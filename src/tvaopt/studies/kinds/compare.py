@@ -16,23 +16,23 @@ Config keys::
 
 A problem entry: ``problem``, ``speed`` [rpm] (prescribed-speed problems only), ``label``
 (default ``dmf_800rpm`` / ``dmf_range``), ``problem_options`` (load_problem overrides),
-``reference_point`` [objective units] and ``reference_front`` (a CSV whose columns include the
-objective names, relative to the config's folder, e.g. ``reference/<label>.csv`` of an earlier
-run). Without them the scoring space of a problem is fixed once from the final fronts of all
-its runs (:func:`tvaopt.compare.indicators.build_space`); giving an earlier run's reference
-front and reference point scores this run in that run's space. An algorithm entry: a
-registered name, or ``{name, label, <parameters>}`` (labels unique; operator objects such as
-``crossover`` cannot come from a config).
+``reference_point`` [objective units] and ``reference_front`` (a table CSV with the objectives
+as columns, or a :func:`tvaopt.io.write_pareto` front; relative to the config's folder).
+Without them the scoring space of a problem is fixed once from the final fronts of all its runs
+(:func:`tvaopt.compare.indicators.build_space`); giving an earlier run's
+``reference/<label>.csv`` and reference point scores this run in that run's space. An
+algorithm entry: a registered name or ``{name, label, <parameters>}`` (labels unique; operator
+objects such as ``crossover`` cannot come from a config).
 
 Outputs: ``fronts/<problem>/<algorithm>_seed<k>.csv`` (+ JSON, :func:`tvaopt.io.write_pareto`);
-``reference/<problem>.csv`` (reference front) and ``spaces.csv`` / ``scoring_spaces.json`` (ideal,
-nadir, reference point); ``runs.csv`` (final indicators per run), ``traces.csv`` (HV and IGD+
-at every checkpoint), ``summary.csv`` (median and IQR per problem and algorithm, evaluations
-to the target), ``tests.csv`` (rank-sum tests against the baseline, Holm, A12), ``best.csv``
-and ``best_tests.csv`` (best algorithm per problem and its tests against every other one);
-``timings.json`` (wall times: not in a CSV, so reruns give identical CSVs); figures
+``reference/<problem>.csv`` (reference front), ``spaces.csv`` and ``scoring_spaces.json``
+(ideal, nadir, reference point); ``runs.csv`` (final indicators per run); ``traces.csv`` (HV
+and IGD+ at every checkpoint); ``summary.csv`` (median and IQR per problem and algorithm,
+evaluations to the target); ``tests.csv`` (rank-sum tests against the baseline, Holm, A12);
+``best.csv`` and ``best_tests.csv`` (best algorithm per problem, its tests against each other
+one); ``timings.json`` (wall times: not in a CSV, so reruns give identical CSVs); figures
 ``convergence_<problem>.png``, ``igd_plus_<problem>.png``, ``attainment_<problem>.png`` and
-``eafdiff_<problem>.png`` (two-objective problems).
+``eafdiff_<problem>.png`` (the last two for two-objective problems).
 """
 
 from __future__ import annotations
@@ -57,7 +57,16 @@ from tvaopt.compare.statistics import (
     summarise,
 )
 from tvaopt.errors import InputError, unknown_name
-from tvaopt.io import read_json, read_table_csv, write_json, write_pareto, write_table_csv
+from tvaopt.io import (
+    PARETO_FORMAT,
+    read_json,
+    read_metadata,
+    read_pareto,
+    read_table_csv,
+    write_json,
+    write_pareto,
+    write_table_csv,
+)
 from tvaopt.plotting import save_figure
 from tvaopt.problems import resolve_problem_path
 from tvaopt.studies.config import Checker, StudyConfig
@@ -99,7 +108,12 @@ def _reference_front(path_text: Any, key: str, names: list[str], where: str
     if not path.is_absolute():
         path = Path(where).parent / path
     try:
-        table = read_table_csv(path)
+        meta = read_metadata(path) if path.is_file() else None
+        if meta is not None and meta.get("format") == PARETO_FORMAT:
+            front = read_pareto(path)
+            table = {n: front.column(n) for n in front.objective_names}
+        else:
+            table = read_table_csv(path)
     except (InputError, OSError) as exc:
         raise InputError(key, path_text, f"a readable CSV table ({exc})", where=where) from None
     missing = [n for n in names if n not in table]
@@ -320,8 +334,15 @@ def _figures(cfg: StudyConfig, table: ScoreTable, records: list[Any], label: str
     axes = tuple(f"{n} [{u}]" for n, u in zip(prob.objective_names, prob.objective_units,
                                               strict=True))
     if fronts:
-        fig = plot_attainment(fronts, reference=table.spaces[label].reference_front,
-                              labels=axes, title=f"{label}: median attainment surfaces")
+        space = table.spaces[label]
+        fig = plot_attainment(fronts, reference=space.reference_front, labels=axes,
+                              title=f"{label}: median attainment surfaces (HV box)")
+        # the box that counts for the hypervolume: a far-off surface (random search) would
+        # otherwise squash the others onto the reference front
+        lo = space.ideal - 0.05 * space.span
+        hi = space.ideal + space.ref_point * space.span
+        fig.axes[0].set_xlim(lo[0], hi[0])
+        fig.axes[0].set_ylim(lo[1], hi[1])
         save_figure(fig, folder / f"attainment_{label}.png")
         out.append(f"attainment_{label}.png")
     a, b = _eaf_pair(cfg, table, best, label)
