@@ -6,7 +6,10 @@ finished first; each task seeds its own optimiser, so parallel runs equal serial
 
 from __future__ import annotations
 
+import contextlib
 import inspect
+import multiprocessing
+import queue as queue_module
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
@@ -45,30 +48,68 @@ class SerialExecutor:
         pass
 
 
-class ProcessExecutor:
-    """Run tasks on ``workers`` local processes."""
+def _takes_progress(task: Task) -> bool:
+    return "progress" in inspect.signature(task.func).parameters
 
-    def __init__(self, workers: int):
+
+def _call_reporting(task: Task, queue: Any, index: int) -> Any:
+    """Run a task in a worker, sending its progress (evaluation counts) to the parent."""
+    return task.func(*task.args, progress=lambda n: queue.put((index, n)))
+
+
+class ProcessExecutor:
+    """Run tasks on ``workers`` local processes.
+
+    With ``progress`` (see :class:`SerialExecutor`), tasks that report progress send it
+    through a queue and the parent draws one bar per running task.
+    """
+
+    def __init__(self, workers: int, progress: Callable[[Task], Any] | None = None):
         self.workers = workers
+        self.progress = progress
         self.name = f"processes ({workers})"
         self._pool: ProcessPoolExecutor | None = None
+        self._manager: Any = None
 
     def map(self, tasks: Sequence[Task], on_done: Callable[[Task], None]) -> list[Any]:
         if len(tasks) <= 1:
-            return SerialExecutor().map(tasks, on_done)
+            return SerialExecutor(self.progress).map(tasks, on_done)
         if self._pool is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers)
-        futures = [self._pool.submit(_call, t) for t in tasks]
-        out = []
-        for t, f in zip(tasks, futures, strict=True):
-            out.append(f.result())
-            on_done(t)
-        return out
+        report = self.progress is not None and all(_takes_progress(t) for t in tasks)
+        if not report:
+            futures = [self._pool.submit(_call, t) for t in tasks]
+            for t, f in zip(tasks, futures, strict=True):
+                f.result()
+                on_done(t)
+            return [f.result() for f in futures]
+        if self._manager is None:
+            self._manager = multiprocessing.Manager()
+        queue = self._manager.Queue()
+        futures = [self._pool.submit(_call_reporting, t, queue, i) for i, t in enumerate(tasks)]
+        with contextlib.ExitStack() as stack:
+            bars: dict[int, Callable[[int], None]] = {}
+            pending = set(range(len(tasks)))
+            while pending:
+                with contextlib.suppress(queue_module.Empty):
+                    i, n = queue.get(timeout=0.2)
+                    if i not in bars:
+                        bars[i] = stack.enter_context(self.progress(tasks[i]))  # type: ignore[misc]
+                    bars[i](n)
+                for i in sorted(pending):
+                    if futures[i].done():
+                        futures[i].result()  # raise a worker's error here
+                        pending.discard(i)
+                        on_done(tasks[i])
+        return [f.result() for f in futures]
 
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(cancel_futures=True)
             self._pool = None
+        if self._manager is not None:
+            self._manager.shutdown()
+            self._manager = None
 
 
 class DaskExecutor:

@@ -157,7 +157,7 @@ def _executor(workers: int | None, dask: Any, quiet: bool) -> Any:
         raise InputError("--workers", n, "an integer >= 1")
     if n == 1:
         return SerialExecutor(progress=None if quiet else _generation_bar)
-    return ProcessExecutor(n)
+    return ProcessExecutor(n, progress=None if quiet else _generation_bar)
 
 
 @contextlib.contextmanager
