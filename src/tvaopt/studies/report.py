@@ -28,6 +28,10 @@ INCONSISTENCIES = [
     "the same design.",
     "Table 4's TMD parameters are rounded to two digits; with so little damping the TMD's "
     "tuning is sharp, so rounded values need not re-score to the table's std.",
+    "Section 7 says that with increasing speed the attenuation required a higher primary and "
+    "a lower secondary inertia (columns 4-5 of Table 2), but Table 2's Jp* falls from 3.6 to "
+    "1.7 kg m^2 and Js* rises from 0.1 to 1.6 with speed. tvaopt's optima keep Jp at its upper "
+    "bound at every speed, and Js moves from its lower to its upper bound above 1000 rpm.",
     "The paper does not state the time span, initial state or sampling behind its std "
     "values; tvaopt uses the transient from static equilibrium over [0, 0.6] s (see README).",
 ]
