@@ -469,6 +469,11 @@ def _num(v: float, fmt: str = ".4g") -> str:
     return "-" if not np.isfinite(v) else format(v, fmt)
 
 
+def _evals(v: float, budget: int) -> str:
+    """Median evaluations to the target; not reached by the median run: beyond the budget."""
+    return f"> {budget}" if v == np.inf else _num(v, ".0f")
+
+
 def report_lines(folder: Path, manifest: dict[str, Any]) -> list[str]:
     """The summary table, the best algorithm per problem with its tests, the scoring space."""
     cfg = read_json(folder / "config.json")
@@ -478,7 +483,7 @@ def report_lines(folder: Path, manifest: dict[str, Any]) -> list[str]:
           for i in range(len(tests["problem"])) if tests["indicator"][i] == "hv"}
     n_seeds, n_alg = len(cfg["seeds"]), len(cfg["algorithms"])
     pct = f"{100 * cfg['target_fraction']:g}%"
-    lines = [f"{n_alg} algorithms x {len(cfg['problems'])} problems x {n_seeds} seeds, "
+    lines = [f"{n_alg} algorithms x {len(cfg['problems'])} problem(s) x {n_seeds} seeds, "
              f"{cfg['n_evals']} evaluations per run; indicators in a normalised space per "
              "problem (below). Medians [IQR] over seeds; baseline "
              f"**{cfg['baseline']}** (two-sided Wilcoxon rank-sum, Holm per problem, "
@@ -491,7 +496,8 @@ def report_lines(folder: Path, manifest: dict[str, Any]) -> list[str]:
         lines.append(
             f"| {key[0]} | {key[1]} | {s['hv_median'][i]:.4f} [{s['hv_iqr'][i]:.4f}] | "
             f"{_num(s['igd_plus_median'][i], '.4f')} [{_num(s['igd_plus_iqr'][i], '.4f')}] | "
-            f"{_num(s['evals_to_target_median'][i], '.0f')} ({s['n_reached_target'][i]}/"
+            f"{_evals(s['evals_to_target_median'][i], cfg['n_evals'])} "
+            f"({s['n_reached_target'][i]}/"
             f"{s['n_runs'][i]}) | "
             + ("baseline" if test is None else f"{test[0]:.3g} ({test[1]:.2f})") + " |")
     best = read_table_csv(folder / "best.csv")
@@ -507,7 +513,7 @@ def report_lines(folder: Path, manifest: dict[str, Any]) -> list[str]:
     if k * smallest_p_value(n_seeds, n_seeds) > cfg["alpha"]:
         lines += ["", f"Note: with {n_seeds} seeds per algorithm the smallest rank-sum p is "
                   f"{smallest_p_value(n_seeds, n_seeds):.2g}, so after Holm over {k} "
-                  "comparisons no difference can be significant: add seeds."]
+                  "comparison(s) no difference can be significant: add seeds."]
     sp = read_table_csv(folder / "spaces.csv")
     lines += ["", "Scoring space (record of this run: give `reference_front` and "
               "`reference_point` to score a later run in the same space):", "",
