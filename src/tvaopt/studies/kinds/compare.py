@@ -123,7 +123,7 @@ def _reference_front(path_text: Any, key: str, names: list[str], where: str
     F = np.column_stack([np.asarray(table[n], dtype=float) for n in names])
     if not np.all(np.isfinite(F)):
         raise InputError(key, path_text, "finite objective values", where=where)
-    return str(path), F.tolist()
+    return path_text, F.tolist()  # as given: the digest covers the values, not where
 
 
 def _problem_entry(raw: Any, i: int, where: str) -> dict[str, Any]:
