@@ -126,3 +126,42 @@ def test_non_finite_dynamics_raise():
         evaluate(model, NOMINAL, 800, ["std_Tg"], solver="ivp")
     vals, ok = evaluate(model, NOMINAL, [800, 1000], ["std_Tg"], solver="ivp", errors="nan")
     assert not ok[0] and np.isnan(vals["std_Tg"][0, 0])
+
+
+def test_zero_stiffness_fails_cleanly_or_solves():
+    """A TMD without a spring (k0 = 0) has a static equilibrium and is solved; a primary held
+    by nothing (k1 = c1 = 0) has none: a clear SimulationError, or NaN by policy."""
+    from tvaopt.model import dmf_tmd
+    tmd = {**NOMINAL, "k0": 0.0, "J0": 0.1, "c0": 0.5}
+    ex, _ = evaluate(dmf_tmd(), tmd, 800, ["std_Tg", "ptp_Tg"])
+    iv, _ = evaluate(dmf_tmd(), tmd, 800, ["std_Tg", "ptp_Tg"], solver="ivp",
+                     method="DOP853", rtol=1e-10, atol=1e-12)
+    for m in ex:
+        np.testing.assert_allclose(ex[m], iv[m], rtol=1e-6)
+    loose = {**NOMINAL, "k1": 0.0, "c1": 0.0}
+    with pytest.raises(SimulationError, match="no closed-form response"):
+        evaluate(dmf(), loose, 800, ["std_Tg"])
+    vals, ok = evaluate(dmf(), {**loose, "k1": np.array([0.0, 1e4])}, 800, ["std_Tg"],
+                        errors="nan")
+    assert list(ok) == [False, True] and np.isnan(vals["std_Tg"][0, 0])
+    with pytest.raises(SimulationError, match="no static equilibrium"):
+        evaluate(dmf(), loose, 800, ["std_Tg"], solver="ivp")
+
+
+@pytest.mark.parametrize(("table", "match"), [
+    ('t_end = "0.6"', r"t_end = '0.6'"),
+    ("engine = 300", r"engine = 300.*a table"),
+    ("drive = [1]", r"drive = \[1\].*a table"),
+    ('engine = { mean = "300" }', r"engine.mean = '300'"),
+    ('engine = { orders = [{ order = "3" }] }', r"engine.orders.order = '3'"),
+])
+def test_malformed_scenario_table_in_a_problem_file(tmp_path, table, match):
+    from tvaopt.problems import list_problems, load_problem
+    text = list_problems()["dmf"].read_text().replace(
+        '[scenario]\nresponse = "transient"\nt_end = 0.6\n', "")
+    key, _, value = table.partition(" = ")
+    text = text.replace("[parameters]", f"[scenario]\n{key} = {value}\n\n[parameters]")
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(InputError, match=match):
+        load_problem(f, speed=800)

@@ -1,4 +1,4 @@
-"""Modal analysis against the closed-form 2-DOF result, and Den Hartog's TMD tuning."""
+"""Modal analysis against the closed-form 2-DOF result; the tuned-absorber antiresonance."""
 
 from __future__ import annotations
 
@@ -44,7 +44,8 @@ def test_light_damping_ratio_matches_first_order_estimate():
 
 
 def test_tmd_tuned_to_third_order_is_an_antiresonance():
-    """Den Hartog: an undamped TMD tuned to the forcing frequency stops its host.
+    """Tuned absorber (Frahm; Den Hartog Ch. 3): an undamped TMD tuned to the forcing
+    frequency stops its host.
 
     With sqrt(k0/J0) equal to the 3rd-order frequency and c0 -> 0, the secondary flywheel's
     steady response, hence Tg, vanishes at that speed.
@@ -58,3 +59,22 @@ def test_tmd_tuned_to_third_order_is_an_antiresonance():
     off, _ = evaluate(dmf_tmd(), {**design, "k0": 0.7 * design["k0"]}, speed, ["std_Tg"],
                       solver="steady")
     assert tuned["std_Tg"][0, 0] < 1e-9 * off["std_Tg"][0, 0]
+
+
+def test_overdamped_mode_does_not_hide_the_oscillating_one():
+    # c1 = 195 overdamps the isolation mode; its fast real root is slower than the
+    # oscillating mode's |lambda|, so picking the n smallest |lambda| would drop that mode
+    d = {"k1": 8824.0, "c1": 195.0, "Jp": 1.17, "Js": 0.44}
+    res = modal_analysis(dmf(), d)
+    assert res.damped_hz[0, 0] == 0.0 and res.damping_ratio[0, 0] == 1.0
+    assert 50.0 < res.damped_hz[0, 1] < 60.0 and res.damping_ratio[0, 1] < 0.6
+    # every selected eigenvalue is a root of the characteristic polynomial, one per mode
+    assert res.eigenvalues[0, 1].imag > 0 and res.eigenvalues[0, 0].imag == 0
+
+
+def test_modal_rejects_unknown_parameters():
+    import pytest
+
+    from tvaopt.errors import InputError
+    with pytest.raises(InputError, match="KV"):
+        modal_analysis(dmf(), {**NOMINAL, "KV": 2e5})

@@ -11,7 +11,14 @@ from tvaopt.errors import InputError
 
 
 def as_finite_array(value: Any, field: str, *, where: str | None = None) -> np.ndarray:
-    """Return ``value`` as a float array, raising :class:`InputError` on NaN, inf or non-numbers."""
+    """Return ``value`` as a float array, raising :class:`InputError` on NaN, inf or non-numbers.
+
+    Strings and booleans are not numbers here, even where numpy would convert them.
+    """
+    items = value if isinstance(value, list | tuple) else [value]
+    if any(isinstance(v, str | bool | np.bool_) for v in items) or (
+            isinstance(value, np.ndarray) and value.dtype.kind not in "iuf"):
+        raise InputError(field, value, "a finite real number (or array of them)", where=where)
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

@@ -11,6 +11,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
+FAILED_OBJECTIVE = 1e30
+"""Objective value of a design whose simulation failed (worse than any real design); the
+problems set it, and Pareto files never keep a row holding it."""
+
 
 class TvaoptError(Exception):
     """Base class of all tvaopt errors."""

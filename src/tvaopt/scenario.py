@@ -84,10 +84,22 @@ class Scenario:
         ``engine = {mean, orders = [{order, amplitude, phase}]}``, ``drive = {speed_ratio,
         amplitude, frequency_ratio, phase}``, and the scalar fields of this class.
         """
+        try:
+            return cls._from_dict(data, where)
+        except InputError as exc:
+            if exc.where is not None:
+                raise
+            raise InputError(exc.field, exc.value, exc.allowed, where=where) from None
+
+    @classmethod
+    def _from_dict(cls, data: Mapping[str, Any], where: str) -> Scenario:
         data = dict(data)
         pop_options(data, ("engine", "drive", "response", "t_start", "t_end", "sample_rate"),
                     where=where)
         kwargs: dict[str, Any] = {k: v for k, v in data.items() if k not in ("engine", "drive")}
+        for key in ("engine", "drive"):
+            if key in data and not isinstance(data[key], Mapping):
+                raise InputError(key, data[key], f"a table [{where}.{key}]", where=where)
         if "engine" in data:
             eng = dict(data["engine"])
             pop_options(eng, ("mean", "orders"), where=f"{where}.engine")
@@ -111,4 +123,7 @@ class Scenario:
             pop_options(drv, ("speed_ratio", "amplitude", "frequency_ratio", "phase"),
                         where=f"{where}.drive")
             kwargs["drive"] = LoadDrive(**drv)
+        if "response" in kwargs and not isinstance(kwargs["response"], str):
+            raise InputError("response", kwargs["response"], "one of " + ", ".join(RESPONSES),
+                             where=where)
         return cls(**kwargs)

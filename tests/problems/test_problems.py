@@ -192,3 +192,32 @@ def test_malformed_problem_file(tmp_path, text, match):
     with pytest.raises(InputError, match=match) as exc:
         load_problem(f, speed=800)
     assert str(f) in str(exc.value) or "problem file" in str(exc.value)
+
+
+def test_min_constraint_uses_the_worst_speed():
+    p = load_problem("dmf_range", constraints=[
+        {"name": "tg", "measure": "std_Tg", "min": 30.0, "max": 80.0}])
+    x = p.design_vector("eq47_min_F1")[None]
+    by_speed = p.measure_by_speed(x, ["std_Tg"])["std_Tg"][0]
+    g = p.evaluate(x, return_as_dictionary=True)["G"][0]
+    np.testing.assert_allclose(g, [by_speed.max() - 80.0, 30.0 - by_speed.min()])
+    with pytest.raises(InputError, match="min <= max"):
+        load_problem("dmf_range", constraints=[{"name": "x", "measure": "std_Tg",
+                                                "min": 2.0, "max": 1.0}])
+
+
+def test_fixed_parameters_are_checked_at_load():
+    with pytest.raises(InputError, match=r"parameters.kv = -1.0"):
+        load_problem("dmf", speed=800, parameters={"kv": -1.0})
+
+
+def test_failed_rows_never_reach_a_pareto_file(tmp_path):
+    from types import SimpleNamespace
+
+    from tvaopt.io import read_pareto, write_pareto
+    p = load_problem("dmf", speed=800)
+    F = np.array([[FAILED_OBJECTIVE, FAILED_OBJECTIVE], [40.0, 30.0]])
+    res = SimpleNamespace(X=np.array([p.design_vector("nominal")] * 2), F=F)
+    csv, _ = write_pareto(res, tmp_path / "f.csv", problem=p)
+    front = read_pareto(csv)
+    assert len(front) == 1 and front.F[0, 0] == 40.0

@@ -170,3 +170,35 @@ def test_cli_evaluate_list_report(tmp_path, capsys):
     listing = capsys.readouterr().out
     assert "dmf_tmd_range" in listing and "agemoea2" in listing and "timeseries" in listing
     assert main(["report", str(tmp_path / "nothing")]) == 2
+
+
+def test_changed_problem_file_or_upstream_study_invalidates_finished_studies(
+        configs, tmp_path, monkeypatch):
+    import shutil
+
+    from tvaopt.problems import list_problems
+    probs = tmp_path / "problems"
+    probs.mkdir()
+    shutil.copy(list_problems()["dmf"], probs / "dmf.toml")
+    monkeypatch.setenv("TVAOPT_PROBLEMS", str(probs))
+    out = tmp_path / "out"
+    files = [configs / "a_pareto.toml", configs / "b_sweep.toml"]
+    run(files, out, workers=1, quiet=True, report=False)
+    assert {o.status for o in run(files, out, workers=1, quiet=True, report=False)} == {
+        "skipped"}
+    text = (probs / "dmf.toml").read_text().replace("upper = 26242.0", "upper = 20000.0")
+    (probs / "dmf.toml").write_text(text)
+    again = run(files, out, workers=1, quiet=True, report=False)
+    assert [o.status for o in again] == ["done", "done"]
+    # changing and re-running only the upstream study invalidates the downstream one
+    files[0].write_text(CONFIGS["a_pareto.toml"].replace("n_gen = 5", "n_gen = 6"))
+    run([files[0]], out, workers=1, quiet=True, report=False)
+    assert run([files[1]], out, workers=1, quiet=True, report=False)[0].status == "done"
+
+
+def test_n_gen_counts_the_algorithms_real_population(tmp_path):
+    from tvaopt.studies import load_config
+    f = tmp_path / "moead.toml"
+    f.write_text('version = 1\nkind = "pareto"\nproblem = "dmf"\nspeeds = [800]\n'
+                 'algorithm = { name = "moead", pop_size = 20, n_neighbors = 5 }\nn_gen = 7\n')
+    assert load_config(f).data["n_evals"] == 140

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from tvaopt.errors import InputError, unknown_name
+from tvaopt.errors import FAILED_OBJECTIVE, InputError, unknown_name
 from tvaopt.io.jsonio import to_jsonable, versions
 from tvaopt.io.tables import (
     FORMAT_VERSION,
@@ -259,7 +259,9 @@ def write_pareto(
     X, F, G = _as_rows(result, n_var, n_obj, where)
     n_in = X.shape[0]
 
-    finite = np.isfinite(X).all(axis=1) & np.isfinite(F).all(axis=1)
+    # failed simulations carry FAILED_OBJECTIVE: finite, but never a design
+    finite = (np.isfinite(X).all(axis=1) & np.isfinite(F).all(axis=1)
+              & (np.abs(F) < FAILED_OBJECTIVE).all(axis=1))
     feasible = np.ones(n_in, dtype=bool) if G is None else (G <= 0).all(axis=1)
     X, F = X[finite & feasible], F[finite & feasible]
     n_ok = X.shape[0]

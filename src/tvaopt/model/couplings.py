@@ -51,6 +51,11 @@ class Coupling:
         """Names of the parameters this coupling reads."""
         return (self.k, self.c)
 
+    @property
+    def nonnegative(self) -> tuple[str, ...]:
+        """Parameters that must be >= 0 (validated with the design)."""
+        return self.parameters
+
     def torque(self, params: Mapping[str, np.ndarray], twist: np.ndarray,
                rate: np.ndarray) -> np.ndarray:
         """Transmitted torque [N m] for twist [rad] and twist rate [rad/s] (Eq. 17)."""

@@ -220,7 +220,7 @@ class Drivetrain:
             raise InputError("parameter", missing[0], "a value for every model parameter: "
                              + ", ".join(known), where=f"model {self.name}")
         inertia_params = {i.J for i in self.inertias}
-        coupling_kc = {p for c in self.couplings for p in (c.k, c.c)}
+        coupling_kc = {p for c in self.couplings for p in c.nonnegative}
         values: dict[str, np.ndarray] = {}
         for p in known:
             if p in inertia_params:

@@ -25,13 +25,10 @@ from typing import Any
 import numpy as np
 from pymoo.core.problem import LoopedElementwiseEvaluation, Problem
 
-from tvaopt.errors import InputError, unknown_name
+from tvaopt.errors import FAILED_OBJECTIVE, InputError, unknown_name
 from tvaopt.measures import parse_measure, speed_integral, unit
 from tvaopt.problems.spec import ProblemSpec
 from tvaopt.solvers import evaluate
-
-FAILED_OBJECTIVE = 1e30
-"""Objective value given to a design whose simulation failed."""
 
 
 class AbsorberProblem(Problem):
@@ -183,14 +180,14 @@ class AbsorberProblem(Problem):
         G_rows = []
         for c in self.spec.constraints:
             if c.sum:
-                v = sum(X2[:, self.var_names.index(n)] for n in c.sum)
-            else:
-                v = np.max(vals[c.measure], axis=1)  # the worst speed
-                failed |= ~np.isfinite(v)
+                hi = lo = sum(X2[:, self.var_names.index(n)] for n in c.sum)
+            else:  # the worst speed: the largest value for a max, the smallest for a min
+                hi, lo = np.max(vals[c.measure], axis=1), np.min(vals[c.measure], axis=1)
+                failed |= ~np.isfinite(hi) | ~np.isfinite(lo)
             if c.max is not None:
-                G_rows.append(v - c.max)
+                G_rows.append(hi - c.max)
             if c.min is not None:
-                G_rows.append(c.min - v)
+                G_rows.append(c.min - lo)
         F[failed] = FAILED_OBJECTIVE
         self.n_failed += int(failed.sum())
         out["F"] = F[0] if single else F

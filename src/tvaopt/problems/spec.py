@@ -180,15 +180,12 @@ def parse_speeds(value: Any, where: str, key: str = "speeds") -> tuple[float, ..
     return tuple(values)
 
 
-PHYSICAL_MIN = {"inertia": (0.0, False), "kc": (0.0, True)}
-
-
 def _physical_limit(model: Drivetrain, name: str) -> tuple[float, bool, str]:
     """Lower physical limit of a parameter: (limit, inclusive, description)."""
     if name in {i.J for i in model.inertias}:
         return 0.0, False, "an inertia must be > 0 [kg m^2]"
-    if any(name in (c.k, c.c) for c in model.couplings):
-        return 0.0, True, "a stiffness or damping must be >= 0"
+    if any(name in c.nonnegative for c in model.couplings):
+        return 0.0, True, "a stiffness, damping or other coupling parameter must be >= 0"
     return -np.inf, True, ""
 
 
@@ -214,6 +211,10 @@ def validate(spec: ProblemSpec, where: str) -> None:
     for p in spec.parameters:
         if p not in params:
             raise unknown_name("parameters", p, params, where=where)
+        lim, inclusive, what = _physical_limit(model, p)
+        v = spec.parameters[p]
+        if v < lim or (v == lim and not inclusive):
+            raise InputError(f"parameters.{p}", v, what, where=where)
         if p in seen:
             raise InputError("parameters", p, "a parameter that is not also a variable",
                              where=where)
@@ -256,6 +257,8 @@ def validate(spec: ProblemSpec, where: str) -> None:
         if c.max is None and c.min is None:
             raise InputError(f"constraints.{c.name}", c.to_dict(), "a max and/or a min",
                              where=where)
+        if c.max is not None and c.min is not None and c.min > c.max:
+            raise InputError(f"constraints.{c.name}", c.to_dict(), "min <= max", where=where)
     for dname, d in spec.designs.items():
         for k in d:
             if k not in seen:

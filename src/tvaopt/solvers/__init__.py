@@ -100,8 +100,10 @@ def evaluate(model: Drivetrain, params: Mapping[str, Any], speeds_rpm: Any,
         if not ok.all():
             if errors == "raise":
                 bad = int(np.flatnonzero(~ok)[0])
-                raise SimulationError(f"exact solver: design {bad} has a defective eigenbasis "
-                                      "(damping at critical); use solver 'ivp' or errors='nan'")
+                raise SimulationError(
+                    f"{solver} solver: design {bad} has no closed-form response (no static "
+                    "equilibrium, an undamped resonance, or damping at critical so that the "
+                    "eigenbasis is defective); use solver 'ivp' or errors='nan'")
             for v in stats.values():
                 v[~ok] = np.nan
     values = {}

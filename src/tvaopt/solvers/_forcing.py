@@ -102,13 +102,45 @@ def harmonic_response(system: LinearSystem, omega: np.ndarray, h: Harmonic, out:
     Z = system.K[:, None] + iw2 * system.C[:, None] + iw2**2 * system.M[:, None]
     F = (h.engine * system.engine[None, None, :]
          + h.drive * (system.drive_k[:, None, :] + iw * system.drive_c[:, None, :]))
-    X = np.linalg.solve(Z, F[..., None])[..., 0]
+    X, _ = solve_batch(Z, F)  # singular only at an undamped resonance: NaN, caught by callers
     Y = (np.einsum("bkn,bsn->bsk", out.ox, X) + iw * np.einsum("bkn,bsn->bsk", out.ov, X)
          + h.drive * (out.odk[:, None, :] + iw * out.odc[:, None, :]))
     return Om, X, Y
 
 
-def static_state(system: LinearSystem, mean_torque: float) -> np.ndarray:
-    """Static twist under the mean engine torque, :math:`\\mathbf K^{-1}\\mathbf b_e T_m` (B, n)."""
+def solve_batch(A: np.ndarray, b: np.ndarray, *, least_squares: bool = False
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``A x = b`` for a batch (..., n, n) x (..., n); flag the singular entries.
+
+    Returns ``(x, ok)`` with ``ok`` of shape ``A.shape[:-2]``. A singular ``A`` gives NaN and
+    ``ok = False``, unless ``least_squares`` and ``b`` lies in its range (then the
+    minimum-norm solution: e.g. a TMD with no spring has a static equilibrium at any angle).
+    """
+    try:
+        return np.linalg.solve(A, b[..., None])[..., 0], np.ones(A.shape[:-2], dtype=bool)
+    except np.linalg.LinAlgError:
+        pass
+    flatA = A.reshape(-1, *A.shape[-2:])
+    flatb = np.broadcast_to(b, (*A.shape[:-1],)).reshape(flatA.shape[0], -1)
+    x = np.full(flatb.shape, np.nan, dtype=np.result_type(A, b))
+    ok = np.zeros(flatA.shape[0], dtype=bool)
+    for i in range(flatA.shape[0]):
+        try:
+            x[i] = np.linalg.solve(flatA[i], flatb[i])
+            ok[i] = True
+        except np.linalg.LinAlgError:
+            if least_squares:
+                xi = np.linalg.lstsq(flatA[i], flatb[i], rcond=None)[0]
+                if np.linalg.norm(flatA[i] @ xi - flatb[i]) <= 1e-9 * np.linalg.norm(flatb[i]):
+                    x[i], ok[i] = xi, True
+    return x.reshape(*A.shape[:-1]), ok.reshape(A.shape[:-2])
+
+
+def static_state(system: LinearSystem, mean_torque: float) -> tuple[np.ndarray, np.ndarray]:
+    """Static twist under the mean engine torque, :math:`\\mathbf K^{-1}\\mathbf b_e T_m`.
+
+    Returns the states (B, n) and a mask (B,): False where no static equilibrium exists
+    (a part held by no spring carries the mean torque, so it accelerates).
+    """
     rhs = np.broadcast_to(system.engine * mean_torque, system.M.shape[:2])
-    return np.linalg.solve(system.K, rhs[..., None])[..., 0]
+    return solve_batch(system.K, rhs, least_squares=True)

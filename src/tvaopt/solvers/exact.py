@@ -62,7 +62,7 @@ def transient_expsum(system: LinearSystem, omega: np.ndarray, scenario: Scenario
         False for designs whose eigenbasis is defective.
     """
     B, S, n = system.batch, omega.size, system.dof
-    x_st = static_state(system, scenario.engine.mean)
+    x_st, ok_static = static_state(system, scenario.engine.mean)
     offset = np.einsum("bkn,bn->bk", out.ox, x_st)
     z_terms, mu_terms = [], []
     z0 = np.zeros((B, S, 2 * n))
@@ -74,6 +74,8 @@ def transient_expsum(system: LinearSystem, omega: np.ndarray, scenario: Scenario
         mu = np.broadcast_to(1j * Om[None, :, None], (B, S, 1))
         mu_terms += [mu, np.conj(mu)]
     lam, V, Vinv, ok = eigen(system)
+    ok = ok & ok_static & np.all(np.isfinite(z0), axis=(1, 2))
+    z0 = np.where(ok[:, None, None], z0, 0.0)
     a = np.einsum("bij,bsj->bsi", Vinv, z0)  # modal coordinates of the homogeneous start
     cz = np.concatenate([out.ox, out.ov], axis=2) @ V  # (B, K, 2n)
     g = cz[:, None, :, :] * a[:, :, None, :]  # (B, S, K, 2n)

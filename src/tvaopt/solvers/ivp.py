@@ -30,6 +30,7 @@ from tvaopt.errors import SimulationError
 from tvaopt.model.network import Drivetrain, LinearSystem
 from tvaopt.scenario import Scenario
 from tvaopt.solvers._expsum import candidates, grid_step
+from tvaopt.solvers._forcing import harmonics, solve_batch
 from tvaopt.solvers.exact import eigen
 
 METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -58,7 +59,11 @@ class _Design:
             rows = system.signal_rows(signals)
             self.out = (system.out_x[b, rows], system.out_v[b, rows],
                         system.out_dk[b, rows], system.out_dc[b, rows])
-            x0 = np.linalg.solve(system.K[b], system.engine * scenario.engine.mean)
+            x0, ok = solve_batch(system.K[b], system.engine * scenario.engine.mean,
+                                 least_squares=True)
+            if not ok:
+                raise SimulationError("no static equilibrium: a part held by no spring "
+                                      "carries the mean torque")
         else:
             self.A = None
             x0 = self._static_nonlinear()
@@ -195,8 +200,8 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
             try:
                 d = _Design(model, p, system, b, float(omega[s]), scenario, signals)
                 if extrema:
-                    dt = grid_step(np.concatenate([lam[b], [3j * omega[s]]]),
-                                   scenario.sample_rate)
+                    forcing = [1j * h.ratio * omega[s] for h in harmonics(scenario)]
+                    dt = grid_step(np.concatenate([lam[b], forcing]), scenario.sample_rate)
                     grid = np.linspace(t0, t1, max(3, int(np.ceil((t1 - t0) / dt)) + 1))
                     sol = _integrate(d, scenario, None, True, method, rtol, atol, max_step)
                     zg = sol.sol(grid)

@@ -49,10 +49,25 @@ class ModalResult:
     inertia_names: list[str]
 
 
+def _select_modes(lam: np.ndarray, n: int) -> np.ndarray:
+    """Indices of one eigenvalue per mode: each underdamped mode by its upper half-plane root,
+    each overdamped mode (two real roots) by the slower root, slowest modes first."""
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    upper = np.flatnonzero(lam.imag > 1e-9 * scale)
+    real = np.flatnonzero(np.abs(lam.imag) <= 1e-9 * scale)
+    n_real_modes = n - upper.size
+    real = real[np.argsort(np.abs(lam[real]))][:n_real_modes]
+    return np.concatenate([upper, real])
+
+
 def modal_analysis(model: Drivetrain, params: Mapping[str, Any]) -> ModalResult:
-    """Modes of ``model`` for a batch of designs ``params`` (see :class:`ModalResult`)."""
-    system = model.linearised().assemble(
-        {k: v for k, v in params.items() if k in model.linearised().parameter_names})
+    """Modes of ``model`` for a batch of designs ``params`` (see :class:`ModalResult`).
+
+    Nonlinear couplings are linearised (their ``k``, ``c``).
+    """
+    resolved = model.resolve(params)  # validates every name and value
+    lin = model.linearised()
+    system = lin.assemble({k: resolved[k] for k in lin.parameter_names})
     B, n = system.batch, system.dof
     und_hz = np.empty((B, n))
     und_shapes = np.empty((B, n, n))
@@ -60,15 +75,13 @@ def modal_analysis(model: Drivetrain, params: Mapping[str, Any]) -> ModalResult:
         w2, vec = scipy.linalg.eigh(system.K[b], system.M[b])
         und_hz[b] = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
         und_shapes[b] = vec
-    lam, V, _, _ = eigen(system)
-    # one eigenvalue per mode: the upper half-plane ones, and for overdamped (real) pairs the
-    # slower of each pair, ordered by |lambda|
-    order = np.argsort(np.where(lam.imag < -1e-9 * np.abs(lam), np.inf, np.abs(lam)), axis=1)
-    sel = order[:, :n]
+    lam, V, _, ok = eigen(system)
+    sel = np.stack([_select_modes(lam[b], n) for b in range(B)])
     lam_s = np.take_along_axis(lam, sel, axis=1)
     shapes = np.take_along_axis(V[:, :n, :], sel[:, None, :], axis=2)
     scale = np.max(np.abs(shapes), axis=1, keepdims=True)
     shapes = shapes / np.where(scale > 0, scale, 1.0)
+    shapes[~ok] = np.nan  # a defective eigenbasis has no mode shapes
     damped = np.abs(lam_s.imag) / (2 * np.pi)
     zeta = -lam_s.real / np.abs(lam_s)
     idx = np.argsort(np.abs(lam_s), axis=1)

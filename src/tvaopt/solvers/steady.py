@@ -25,7 +25,7 @@ from tvaopt.solvers._forcing import (
 
 def _amplitudes(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Outputs
                 ) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
-    x_st = static_state(system, scenario.engine.mean)
+    x_st, _ = static_state(system, scenario.engine.mean)
     offset = np.einsum("bkn,bn->bk", out.ox, x_st)
     oms, ys = [], []
     for h in harmonics(scenario):
@@ -72,7 +72,8 @@ def statistics(system: LinearSystem, omega: np.ndarray, scenario: Scenario, rows
                 vmax[:, s], vmin[:, s] = sub.extrema(0.0, period, scenario.sample_rate,
                                                      max_dt=period / 64)
             out["max"], out["min"] = vmax, vmin
-    return out, np.ones(B, dtype=bool)
+    ok = np.all(np.isfinite(out["std"]) & np.isfinite(out["mean"]), axis=(1, 2))
+    return out, ok
 
 
 def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray

@@ -123,10 +123,26 @@ class StudyOutcome:
     summary: dict[str, Any] = field(default_factory=dict)
 
 
+def input_digest(cfg: StudyConfig, out: Path) -> str:
+    """Digest of everything a study's results depend on: its resolved config, the problem
+    files in the search path, and the digests of the studies it reads."""
+    import hashlib
+
+    from tvaopt.problems import list_problems
+    h = hashlib.sha256(cfg.digest.encode())
+    for name, path in sorted(list_problems().items()):
+        h.update(name.encode() + b"\0" + path.read_bytes())
+    for dep in sorted(cfg.depends_on):
+        m = out / dep / "manifest.json"
+        h.update(dep.encode() + b"\0" + (read_json(m).get("digest", "").encode()
+                                         if m.is_file() else b"missing"))
+    return h.hexdigest()[:16]
+
+
 def is_finished(cfg: StudyConfig, out: Path) -> bool:
-    """Whether ``out`` holds this study finished with the same config."""
+    """Whether ``out`` holds this study finished from the same inputs."""
     m = out / cfg.name / "manifest.json"
-    return m.is_file() and read_json(m).get("digest") == cfg.digest
+    return m.is_file() and read_json(m).get("digest") == input_digest(cfg, out)
 
 
 @contextlib.contextmanager
@@ -196,7 +212,8 @@ def run_study(cfg: StudyConfig, out: Path, executor: Any, quiet: bool = True
         write_json(folder / "config.json", cfg.resolved())
         seconds = time.perf_counter() - start
         write_json(folder / "manifest.json", {
-            "study": cfg.name, "kind": cfg.kind, "digest": cfg.digest, "config": cfg.path,
+            "study": cfg.name, "kind": cfg.kind, "digest": input_digest(cfg, out),
+            "config_digest": cfg.digest, "config": cfg.path,
             "report": cfg.report, "summary": summary, "seconds": seconds,
             "executor": executor.name, "versions": versions()})
     return StudyOutcome(cfg.name, "done", seconds, summary)

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from tvaopt.compare.algorithms import ALGORITHMS, algorithm_parameters
+from tvaopt.compare.algorithms import ALGORITHMS, algorithm_parameters, make_algorithm
 from tvaopt.compare.runner import run_one
 from tvaopt.errors import InputError, unknown_name
 from tvaopt.io import read_json, read_pareto, write_json, write_pareto, write_table_csv
@@ -76,7 +76,11 @@ def budget(ck: Checker, algorithm: dict[str, Any]) -> int:
     if ck.has("n_evals"):
         return int(ck.num("n_evals", positive=True, integer=True))
     n_gen = ck.num("n_gen", 100, positive=True, integer=True)
-    pop = algorithm["params"].get("pop_size", 100)
+    built = make_algorithm(algorithm["name"], 2, **algorithm["params"])
+    pop = getattr(built, "pop_size", None)
+    if not isinstance(pop, int):
+        raise InputError("n_gen", n_gen, f"n_evals instead: {algorithm['name']} has no "
+                         "population size to count generations by", where=ck.where)
     return int(n_gen * pop)
 
 
@@ -161,19 +165,23 @@ def write(cfg: StudyConfig, results: list[dict[str, Any]], out_root: Path, folde
                 row.update({f"nominal_{o}": float(nominal_cache[r["speed"]][k])
                             for k, o in enumerate(p.objective_names)})
             best_rows.append(row)
-        if r["seed"] == d["seeds"][0] and p.n_obj == 2:
+        if r["seed"] == min(d["seeds"]) and p.n_obj == 2:
             fronts_for_plot[speed_tag(r["speed"]).replace("rpm", " rpm")] = r["F"]
     write_json(folder / "fronts.json", {"problem": d["problem"], "fronts": index})
     units = dict(zip(p.var_names, p.var_units, strict=True))
     units.update(dict(zip(p.objective_names, p.objective_units, strict=True)))
-    write_table_csv(folder / "best.csv", best_rows, metadata={"study": cfg.name})
+    units["speed_rpm"] = "rpm"
+    units.update({f"nominal_{o}": units[o] for o in p.objective_names})
+    write_table_csv(folder / "best.csv", best_rows,
+                    units={k: v for k, v in units.items() if best_rows and k in best_rows[0]},
+                    metadata={"study": cfg.name})
     figures = []
     if fronts_for_plot:
         other = _other_fronts(out_root, d.get("compare_with"), set(fronts_for_plot))
         fig = pareto_fronts(fronts_for_plot, f"{p.objective_names[0]} [{p.objective_units[0]}]",
                             f"{p.objective_names[1]} [{p.objective_units[1]}]",
                             title=f"Pareto fronts: {d['problem']} ({alg['name']}, seed "
-                                  f"{d['seeds'][0]})", compare=other or None,
+                                  f"{min(d['seeds'])})", compare=other or None,
                             compare_label=d.get("compare_with"), marker="*" if other else "o")
         save_figure(fig, folder / "fronts.png")
         figures.append("fronts.png")
