@@ -120,7 +120,10 @@ def _table4(folder: Path, dmf_folder: Path | None) -> list[str]:
               "designs are rounded to two digits and the TMD's tuning is sharp, so they do "
               "not re-score to the table (column 2); tvaopt's optimised TMD is tuned "
               "slightly below the 3rd-order frequency with damping near its upper bound, "
-              "which suits the 0.6 s start-up window."]
+              "which suits the 0.6 s start-up window. A single-objective differential "
+              "evolution within Table 3's bounds (benchmarks/tmd_global_min.py) bottoms out at "
+              "29.3 / 21.6 / 17.0 N m at 800 / 1000 / 1200 rpm, so the paper's 16 / 13 / 13 are "
+              "out of reach of this model and scenario, not only of the optimiser."]
     return lines
 
 
