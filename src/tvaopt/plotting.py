@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from tvaopt import _plot_common as _pc
 from tvaopt.errors import InputError, unknown_name
 from tvaopt.io import atomic_path
 
@@ -37,54 +37,7 @@ __all__ = [
 ]
 
 SPEED_LABEL = "Engine speed $n_e$ [rpm]"
-_FIGSIZE = (6.4, 4.8)
-_N_COLORS = 10  # "C0".."C9": the colours of the active property cycle
 _ORDER_STYLES: tuple[Any, ...] = ("--", "-.", ":", (0, (3, 1, 1, 1, 1, 1)))
-
-
-def _new_axes(figsize: tuple[float, float], title: str | None) -> tuple[Figure, Axes]:
-    fig = Figure(figsize=figsize, layout="constrained")
-    ax = fig.add_subplot()
-    if title is not None:
-        ax.set_title(title)
-    return fig, ax
-
-
-def _color(i: int) -> str:
-    return f"C{i % _N_COLORS}"
-
-
-def _vector(values: Any, field: str, where: str, n: int | None = None) -> np.ndarray:
-    try:
-        arr = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(field, values, "a 1-D array of numbers", where=where) from None
-    if arr.ndim != 1:
-        raise InputError(f"{field} shape", arr.shape, "a 1-D array", where=where)
-    if n is not None and arr.shape[0] != n:
-        raise InputError(f"{field} length", arr.shape[0], f"{n} (as the abscissa)", where=where)
-    return arr
-
-
-def _curves(curves: Mapping[Any, Any], n: int, where: str) -> dict[Any, np.ndarray]:
-    if not isinstance(curves, Mapping) or not curves:
-        raise InputError("curves", curves, "a non-empty dict {label: values}", where=where)
-    return {label: _vector(v, f"curves[{label!r}]", where, n) for label, v in curves.items()}
-
-
-def _styles(styles: Mapping[Any, Mapping[str, Any]] | None, labels: Iterable[Any],
-            where: str) -> dict[Any, dict[str, Any]]:
-    labels = list(labels)
-    styles = dict(styles or {})
-    for key in styles:
-        if key not in labels:
-            raise unknown_name("styles key", key, map(str, labels), where=where)
-    return {label: dict(styles.get(label, {})) for label in labels}
-
-
-def _legend(ax: Axes, legend_title: str | None) -> None:
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(title=legend_title)
 
 
 # --------------------------------------------------------------------------- Pareto fronts
@@ -113,7 +66,7 @@ def pareto_fronts(
     compare_label: str | None = None,
     marker: str = "o",
     legend_title: str | None = None,
-    figsize: tuple[float, float] = _FIGSIZE,
+    figsize: tuple[float, float] = _pc.FIGSIZE,
 ) -> Figure:
     """Several Pareto fronts overlaid (paper Figs. 7, 12 and 18).
 
@@ -149,19 +102,19 @@ def pareto_fronts(
     if not isinstance(fronts, Mapping) or not fronts:
         raise InputError("fronts", fronts, "a non-empty dict {label: (n, 2) array}",
                          where=where)
-    fig, ax = _new_axes(figsize, title)
+    fig, ax = _pc.new_axes(figsize, title)
     labels = list(fronts)
     for i, (label, values) in enumerate(fronts.items()):
         F = _front(values, label, where)
         ax.plot(F[:, 0], F[:, 1], marker=marker, linestyle="-", linewidth=0.8, markersize=5,
-                color=_color(i), label=str(label))
+                color=_pc.color(i), label=str(label))
     extra = 0
     for label, values in (compare or {}).items():
         F = _front(values, label, where)
         if label in labels:
-            color = _color(labels.index(label))
+            color = _pc.color(labels.index(label))
         else:
-            color = _color(len(labels) + extra)
+            color = _pc.color(len(labels) + extra)
             extra += 1
         text = f"{label}, {compare_label}" if compare_label else str(label)
         ax.plot(F[:, 0], F[:, 1], marker=".", linestyle=":", linewidth=1.0, markersize=3,
@@ -175,10 +128,7 @@ def pareto_fronts(
             raise InputError("highlight", highlight, "x0 < x1 and y0 < y1", where=where)
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, linestyle="--",
                                edgecolor="k", linewidth=1.0))
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    _legend(ax, legend_title)
+    _pc.finish(ax, xlabel, ylabel, legend_title)
     return fig
 
 
@@ -194,7 +144,7 @@ def measure_vs_speed(
     title: str | None = None,
     styles: Mapping[Any, Mapping[str, Any]] | None = None,
     legend_title: str | None = None,
-    figsize: tuple[float, float] = _FIGSIZE,
+    figsize: tuple[float, float] = _pc.FIGSIZE,
 ) -> Figure:
     """A measure against engine speed, one curve per design (paper Figs. 14 and 16).
 
@@ -218,18 +168,11 @@ def measure_vs_speed(
         One axes with one line per curve.
     """
     where = "measure_vs_speed"
-    speeds = _vector(speeds_rpm, "speeds_rpm", where)
-    data = _curves(curves, speeds.shape[0], where)
-    style = _styles(styles, data, where)
-    fig, ax = _new_axes(figsize, title)
-    for i, (label, y) in enumerate(data.items()):
-        kwargs = {"color": _color(i), "linewidth": 1.5, **style[label]}
-        ax.plot(speeds, y, label=str(label), **kwargs)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    _legend(ax, legend_title)
-    return fig
+    speeds = _pc.vector(speeds_rpm, "speeds_rpm", where)
+    data = _pc.curves(curves, speeds.shape[0], where)
+    return _pc.curve_figure(
+        speeds, data, _pc.styles(styles, data, where), lambda _: {"linewidth": 1.5},
+        xlabel=xlabel, ylabel=ylabel, title=title, legend_title=legend_title, figsize=figsize)
 
 
 def time_histories(
@@ -242,7 +185,7 @@ def time_histories(
     styles: Mapping[Any, Mapping[str, Any]] | None = None,
     title: str | None = None,
     legend_title: str | None = None,
-    figsize: tuple[float, float] = _FIGSIZE,
+    figsize: tuple[float, float] = _pc.FIGSIZE,
 ) -> Figure:
     """Torque time histories on a common time grid (paper Figs. 3, 8 and 13).
 
@@ -269,23 +212,16 @@ def time_histories(
         One axes with one line per curve.
     """
     where = "time_histories"
-    time = _vector(t, "t", where)
-    data = _curves(curves, time.shape[0], where)
+    time = _pc.vector(t, "t", where)
+    data = _pc.curves(curves, time.shape[0], where)
     dashed = list(dashed)
     for label in dashed:
         if label not in data:
             raise unknown_name("dashed label", label, map(str, data), where=where)
-    style = _styles(styles, data, where)
-    fig, ax = _new_axes(figsize, title)
-    for i, (label, y) in enumerate(data.items()):
-        kwargs = {"color": _color(i), "linewidth": 1.2,
-                  "linestyle": "--" if label in dashed else "-", **style[label]}
-        ax.plot(time, y, label=str(label), **kwargs)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    _legend(ax, legend_title)
-    return fig
+    return _pc.curve_figure(
+        time, data, _pc.styles(styles, data, where),
+        lambda label: {"linewidth": 1.2, "linestyle": "--" if label in dashed else "-"},
+        xlabel=xlabel, ylabel=ylabel, title=title, legend_title=legend_title, figsize=figsize)
 
 
 # --------------------------------------------------------------------------- Campbell
@@ -298,31 +234,6 @@ class Crossing(NamedTuple):
     mode: int  # column of natural_freqs_hz, from 0
     speed_rpm: float
     freq_hz: float
-
-
-def _campbell_inputs(speeds_rpm: Any, natural_freqs_hz: Any, orders: Sequence[float],
-                     where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    speeds = _vector(speeds_rpm, "speeds_rpm", where)
-    if speeds.shape[0] < 2 or not np.all(np.isfinite(speeds)) or np.any(np.diff(speeds) <= 0):
-        raise InputError("speeds_rpm", speeds_rpm, "at least 2 finite, increasing speeds [rpm]",
-                         where=where)
-    try:
-        freqs = np.asarray(natural_freqs_hz, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("natural_freqs_hz", natural_freqs_hz, "an array of numbers",
-                         where=where) from None
-    if freqs.ndim == 1:  # speed-independent frequencies of an LTI model
-        freqs = np.broadcast_to(freqs, (speeds.shape[0], freqs.shape[0]))
-    if freqs.ndim != 2 or freqs.shape[0] != speeds.shape[0] or freqs.shape[1] == 0:
-        raise InputError("natural_freqs_hz shape", freqs.shape,
-                         f"(n_modes,) or ({speeds.shape[0]}, n_modes)", where=where)
-    if not np.all(np.isfinite(freqs)) or np.any(freqs < 0):
-        raise InputError("natural_freqs_hz", natural_freqs_hz, "finite values >= 0 [Hz]",
-                         where=where)
-    order_arr = np.asarray(orders, dtype=float).ravel()
-    if order_arr.size == 0 or not np.all(np.isfinite(order_arr)) or np.any(order_arr <= 0):
-        raise InputError("orders", orders, "engine orders > 0", where=where)
-    return speeds, freqs, order_arr
 
 
 def campbell_crossings(
@@ -353,7 +264,7 @@ def campbell_crossings(
     list of Crossing
         Sorted by order, mode, speed.
     """
-    speeds, freqs, order_arr = _campbell_inputs(speeds_rpm, natural_freqs_hz, orders,
+    speeds, freqs, order_arr = _pc.campbell_inputs(speeds_rpm, natural_freqs_hz, orders,
                                                 "campbell_crossings")
     found: list[Crossing] = []
     for order in order_arr:
@@ -379,7 +290,7 @@ def campbell(
     xlabel: str = SPEED_LABEL,
     ylabel: str = "Frequency $f$ [Hz]",
     title: str | None = None,
-    figsize: tuple[float, float] = _FIGSIZE,
+    figsize: tuple[float, float] = _pc.FIGSIZE,
 ) -> Figure:
     """Campbell diagram: natural frequencies and engine-order lines against engine speed.
 
@@ -407,15 +318,16 @@ def campbell(
         One axes; ``n_modes + len(orders)`` lines and, with ``mark_crossings``, one collection.
     """
     where = "campbell"
-    speeds, freqs, order_arr = _campbell_inputs(speeds_rpm, natural_freqs_hz, orders, where)
+    speeds, freqs, order_arr = _pc.campbell_inputs(speeds_rpm, natural_freqs_hz, orders, where)
     n_modes = freqs.shape[1]
     if mode_labels is None:
         mode_labels = [f"mode {i + 1}" for i in range(n_modes)]
     elif len(mode_labels) != n_modes:
         raise InputError("mode_labels", list(mode_labels), f"{n_modes} labels", where=where)
-    fig, ax = _new_axes(figsize, title)
+    fig, ax = _pc.new_axes(figsize, title)
     for i in range(n_modes):
-        ax.plot(speeds, freqs[:, i], color=_color(i), linewidth=1.8, label=str(mode_labels[i]))
+        ax.plot(speeds, freqs[:, i], color=_pc.color(i), linewidth=1.8,
+                label=str(mode_labels[i]))
     for j, order in enumerate(order_arr):
         ax.plot(speeds, order * speeds / 60.0, color="0.4", linewidth=0.9,
                 linestyle=_ORDER_STYLES[j % len(_ORDER_STYLES)], label=f"order {order:g}")
@@ -424,10 +336,7 @@ def campbell(
         ax.scatter([c.speed_rpm for c in cross], [c.freq_hz for c in cross], s=40,
                    facecolors="none", edgecolors="k", zorder=3, label="crossings")
     ax.set_xlim(speeds[0], speeds[-1])
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    _legend(ax, None)
+    _pc.finish(ax, xlabel, ylabel, None)
     return fig
 
 

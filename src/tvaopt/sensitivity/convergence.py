@@ -29,6 +29,25 @@ __all__ = ["DEFAULT_NS", "ConvergenceStudy", "convergence_study"]
 DEFAULT_NS: tuple[int, ...] = (2, 3, 4, 6, 8, 10, 12, 16)
 
 
+def _csv_text(rows: Sequence[Mapping[str, Any]], fieldnames: Sequence[str]) -> str:
+    """``rows`` as CSV text with a header, floats in full precision (``repr``); shared with
+    :meth:`tvaopt.sensitivity.sobol.Comparison.to_csv`."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=fieldnames, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows({k: repr(v) if isinstance(v, float) else v for k, v in row.items()}
+                     for row in rows)
+    return buf.getvalue()
+
+
+def _aligned(head: Sequence[Any], body: Sequence[Sequence[Any]]) -> list[str]:
+    """``head`` and ``body`` as lines of right-aligned columns, two spaces apart; shared with
+    :meth:`tvaopt.sensitivity.sobol.Comparison.format`."""
+    widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
+    return ["  ".join(str(x).rjust(w) for x, w in zip(line, widths, strict=True))
+            for line in (head, *body)]
+
+
 @dataclass(frozen=True)
 class ConvergenceStudy:
     """MDR indices for several numbers of Gauss nodes.
@@ -78,12 +97,7 @@ class ConvergenceStudy:
     def to_csv(self) -> str:
         """:meth:`rows` as CSV text."""
         rows = self.rows()
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({k: repr(v) if isinstance(v, float) else v for k, v in r.items()}
-                         for r in rows)
-        return buf.getvalue()
+        return _csv_text(rows, list(rows[0]))
 
     def format(self, digits: int = 4) -> str:
         """Total indices per N as a plain-text table, with the max change to the largest N."""
@@ -94,9 +108,7 @@ class ConvergenceStudy:
              f"{self.max_change[a]:.2e}"]
             for a, N in enumerate(self.Ns)
         ]
-        widths = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
-        return "\n".join("  ".join(x.rjust(w) for x, w in zip(line, widths, strict=True))
-                         for line in (head, *body))
+        return "\n".join(_aligned(head, body))
 
 
 def convergence_study(

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -218,6 +218,30 @@ def _check_measures(measures: Sequence[str], *, where: str) -> list[str]:
     return list(measures)
 
 
+def _about(
+    problem: MeasurableProblem,
+    design: str | Mapping[str, float] | ArrayLike,
+    measures: Sequence[str],
+    cov: float,
+    dist: DistName,
+    sd: Mapping[str, float] | None,
+    lower_limits: Mapping[str, float] | None,
+    *,
+    where: str,
+) -> tuple[list[str], dict[str, Any], np.ndarray, Callable[[np.ndarray], np.ndarray]]:
+    """The checked measures, the SALib problem about ``design``, the design vector and the
+    model X (n, m) -> Y (n, len(measures)), which checks each point's physical range first."""
+    measures = _check_measures(measures, where=where)
+    salib = salib_problem_about(problem, design, cov, dist, sd=sd, lower_limits=lower_limits)
+    d = _design_vector(problem, design, where=where)
+    lower = _per_input(lower_limits, salib["names"], 0.0, field="lower_limits", where=where)
+
+    def func(X: np.ndarray) -> np.ndarray:
+        return _checked_measure(problem, X, measures, lower, where=where)
+
+    return measures, salib, d, func
+
+
 def run_gsa(
     problem: MeasurableProblem,
     design: str | Mapping[str, float] | ArrayLike,
@@ -270,21 +294,19 @@ def run_gsa(
         raise unknown_name("method", method, METHODS, where=where)
     if cut_point not in ("design", "mean"):
         raise unknown_name("cut_point", cut_point, ("design", "mean"), where=where)
-    measures = _check_measures(measures, where=where)
-    salib = salib_problem_about(problem, design, cov, dist, sd=sd, lower_limits=lower_limits)
-    d = _design_vector(problem, design, where=where)
-    lower = _per_input(lower_limits, salib["names"], 0.0, field="lower_limits", where=where)
+    measures, salib, d, func = _about(problem, design, measures, cov, dist, sd, lower_limits,
+                                      where=where)
     space = parse_problem(salib, where=where)
     if method == "mdr":
         N = check_nodes(N, where=where)
         c = d if cut_point == "design" else space.means()
         X = mdr.sample(salib, N, cut_point=c)
-        Y = _checked_measure(problem, X, measures, lower, where=where)
+        Y = func(X)
         result: dict[str, Any] = mdr.analyze(salib, X, Y, N, cut_point=c,
                                              output_names=measures)
     else:
         X = sobol.sample(salib, sobol_N, seed=seed)
-        Y = _checked_measure(problem, X, measures, lower, where=where)
+        Y = func(X)
         result = sobol.analyze(salib, Y, seed=seed, num_resamples=num_resamples,
                                output_names=measures)
     result.update(method=method, problem=salib,
@@ -313,14 +335,8 @@ def compare_on_problem(
     Parameters as in :func:`run_gsa`.
     """
     where = "compare_on_problem"
-    measures = _check_measures(measures, where=where)
-    salib = salib_problem_about(problem, design, cov, dist, sd=sd, lower_limits=lower_limits)
-    d = _design_vector(problem, design, where=where)
-    lower = _per_input(lower_limits, salib["names"], 0.0, field="lower_limits", where=where)
-
-    def func(X: np.ndarray) -> np.ndarray:
-        return _checked_measure(problem, X, measures, lower, where=where)
-
+    measures, salib, d, func = _about(problem, design, measures, cov, dist, sd, lower_limits,
+                                      where=where)
     return sobol.compare(salib, func, N_mdr, N_sobol, seed=seed, cut_point=d,
                          output_names=measures, num_resamples=num_resamples)
 
@@ -343,12 +359,6 @@ def convergence_on_problem(
     in :func:`run_gsa`; see :func:`tvaopt.sensitivity.convergence.convergence_study`.
     """
     where = "convergence_on_problem"
-    measures = _check_measures(measures, where=where)
-    salib = salib_problem_about(problem, design, cov, dist, sd=sd, lower_limits=lower_limits)
-    d = _design_vector(problem, design, where=where)
-    lower = _per_input(lower_limits, salib["names"], 0.0, field="lower_limits", where=where)
-
-    def func(X: np.ndarray) -> np.ndarray:
-        return _checked_measure(problem, X, measures, lower, where=where)
-
+    measures, salib, d, func = _about(problem, design, measures, cov, dist, sd, lower_limits,
+                                      where=where)
     return convergence_study(salib, func, Ns, cut_point=d, output_names=measures)

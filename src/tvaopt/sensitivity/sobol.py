@@ -17,8 +17,6 @@ analysis costs :math:`N (m + 2)` model evaluations.
 
 from __future__ import annotations
 
-import csv
-import io
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -31,6 +29,7 @@ from SALib.sample import sobol as salib_sample
 
 from tvaopt.errors import InputError
 from tvaopt.sensitivity import mdr
+from tvaopt.sensitivity.convergence import _aligned, _csv_text
 from tvaopt.sensitivity.outputs import Func, as_output_matrix, evaluate
 from tvaopt.sensitivity.outputs import output_names as resolve_output_names
 from tvaopt.sensitivity.problem import InputSpace, check_nodes, parse_problem
@@ -258,12 +257,7 @@ class Comparison:
 
     def to_csv(self) -> str:
         """The rows as CSV text (header :attr:`COLUMNS`, floats in full precision)."""
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=self.COLUMNS, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({k: repr(v) if isinstance(v, float) else v for k, v in row.items()}
-                         for row in self.rows)
-        return buf.getvalue()
+        return _csv_text(self.rows, self.COLUMNS)
 
     def format(self, digits: int = 3) -> str:
         """The rows as an aligned plain-text table."""
@@ -272,9 +266,7 @@ class Comparison:
             (r["output"], r["input"], *(f"{r[c]:.{digits}f}" for c in self.COLUMNS[2:8]))
             for r in self.rows
         ]
-        widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
-        lines = ["  ".join(str(x).rjust(w) for x, w in zip(line, widths, strict=True))
-                 for line in (head, *body)]
+        lines = _aligned(head, body)
         first = self.rows[0]
         lines.append(f"evaluations: MDR {first['mdr_evaluations']}, "
                      f"Sobol {first['sobol_evaluations']}")

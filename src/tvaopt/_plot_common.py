@@ -1,0 +1,122 @@
+"""Private building blocks of :mod:`tvaopt.plotting`: input checks, axes set-up and finish.
+
+Nothing here is public API; the figure functions and their docstrings live in
+:mod:`tvaopt.plotting`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from tvaopt.errors import InputError, unknown_name
+
+FIGSIZE = (6.4, 4.8)
+_N_COLORS = 10  # "C0".."C9": the colours of the active property cycle
+
+
+def new_axes(figsize: tuple[float, float], title: str | None) -> tuple[Figure, Axes]:
+    """A figure with one constrained-layout axes, titled if ``title`` is given."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot()
+    if title is not None:
+        ax.set_title(title)
+    return fig, ax
+
+
+def color(i: int) -> str:
+    """The ``i``-th colour of the property cycle, wrapping after ten."""
+    return f"C{i % _N_COLORS}"
+
+
+def finish(ax: Axes, xlabel: str, ylabel: str, legend_title: str | None) -> None:
+    """Axis labels, a light grid and a legend (only if something is labelled)."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(title=legend_title)
+
+
+def vector(values: Any, field: str, where: str, n: int | None = None) -> np.ndarray:
+    """``values`` as a 1-D float array (of length ``n`` if given), else :class:`InputError`."""
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(field, values, "a 1-D array of numbers", where=where) from None
+    if arr.ndim != 1:
+        raise InputError(f"{field} shape", arr.shape, "a 1-D array", where=where)
+    if n is not None and arr.shape[0] != n:
+        raise InputError(f"{field} length", arr.shape[0], f"{n} (as the abscissa)", where=where)
+    return arr
+
+
+def curves(values: Mapping[Any, Any], n: int, where: str) -> dict[Any, np.ndarray]:
+    """A non-empty ``{label: values}`` dict as ``{label: 1-D array of length n}``."""
+    if not isinstance(values, Mapping) or not values:
+        raise InputError("curves", values, "a non-empty dict {label: values}", where=where)
+    return {label: vector(v, f"curves[{label!r}]", where, n) for label, v in values.items()}
+
+
+def styles(styles: Mapping[Any, Mapping[str, Any]] | None, labels: Iterable[Any],
+           where: str) -> dict[Any, dict[str, Any]]:
+    """Per-label ``Axes.plot`` keywords for every label; a key that is no label is an error."""
+    labels = list(labels)
+    styles = dict(styles or {})
+    for key in styles:
+        if key not in labels:
+            raise unknown_name("styles key", key, map(str, labels), where=where)
+    return {label: dict(styles.get(label, {})) for label in labels}
+
+
+def curve_figure(
+    x: np.ndarray,
+    data: Mapping[Any, np.ndarray],
+    style: Mapping[Any, Mapping[str, Any]],
+    defaults: Callable[[Any], Mapping[str, Any]],
+    *,
+    xlabel: str,
+    ylabel: str,
+    title: str | None,
+    legend_title: str | None,
+    figsize: tuple[float, float],
+) -> Figure:
+    """One line per curve against ``x``: colour by position, then ``defaults(label)``, then
+    the caller's ``style[label]`` (each overriding the one before)."""
+    fig, ax = new_axes(figsize, title)
+    for i, (label, y) in enumerate(data.items()):
+        kwargs = {"color": color(i), **defaults(label), **style[label]}
+        ax.plot(x, y, label=str(label), **kwargs)
+    finish(ax, xlabel, ylabel, legend_title)
+    return fig
+
+
+def campbell_inputs(speeds_rpm: Any, natural_freqs_hz: Any, orders: Sequence[float],
+                    where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Checked Campbell inputs: increasing speeds [rpm], frequencies [Hz] of shape
+    (n_speeds, n_modes) (a 1-D array broadcast to every speed) and engine orders > 0."""
+    speeds = vector(speeds_rpm, "speeds_rpm", where)
+    if speeds.shape[0] < 2 or not np.all(np.isfinite(speeds)) or np.any(np.diff(speeds) <= 0):
+        raise InputError("speeds_rpm", speeds_rpm, "at least 2 finite, increasing speeds [rpm]",
+                         where=where)
+    try:
+        freqs = np.asarray(natural_freqs_hz, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("natural_freqs_hz", natural_freqs_hz, "an array of numbers",
+                         where=where) from None
+    if freqs.ndim == 1:  # speed-independent frequencies of an LTI model
+        freqs = np.broadcast_to(freqs, (speeds.shape[0], freqs.shape[0]))
+    if freqs.ndim != 2 or freqs.shape[0] != speeds.shape[0] or freqs.shape[1] == 0:
+        raise InputError("natural_freqs_hz shape", freqs.shape,
+                         f"(n_modes,) or ({speeds.shape[0]}, n_modes)", where=where)
+    if not np.all(np.isfinite(freqs)) or np.any(freqs < 0):
+        raise InputError("natural_freqs_hz", natural_freqs_hz, "finite values >= 0 [Hz]",
+                         where=where)
+    order_arr = np.asarray(orders, dtype=float).ravel()
+    if order_arr.size == 0 or not np.all(np.isfinite(order_arr)) or np.any(order_arr <= 0):
+        raise InputError("orders", orders, "engine orders > 0", where=where)
+    return speeds, freqs, order_arr
