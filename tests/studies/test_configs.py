@@ -41,9 +41,10 @@ def test_bad_config_one_line_exit_2(name, capsys, tmp_path):
 
 def test_shipped_configs_validate(capsys):
     root = Path(__file__).parents[2] / "configs"
-    assert main(["validate", str(root / "paper")]) == 0
+    folders = [root / "paper", root / "beyond", root / "compare"]
+    assert main(["validate", *map(str, folders)]) == 0
     out = capsys.readouterr().out
-    assert out.count("ok:") == len(list((root / "paper").glob("*.toml")))
+    assert out.count("ok:") == sum(len(list(f.glob("*.toml"))) for f in folders)
 
 
 def test_a_bad_file_stops_a_folder_before_any_computation(tmp_path, capsys):
