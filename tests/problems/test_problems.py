@@ -221,3 +221,17 @@ def test_failed_rows_never_reach_a_pareto_file(tmp_path):
     csv, _ = write_pareto(res, tmp_path / "f.csv", problem=p)
     front = read_pareto(csv)
     assert len(front) == 1 and front.F[0, 0] == 40.0
+
+
+def test_nonlinear_problem_file_runs_through_ivp():
+    p = load_problem("dmf_two_stage", speed=900,
+                     solver_options={"method": "DOP853", "rtol": 1e-10, "atol": 1e-12})
+    assert p.elementwise and p.spec.solver == "ivp"
+    X = np.array([p.design_vector("nominal_linear"), p.design_vector("nominal_two_stage")])
+    F = p.evaluate(X, return_as_dictionary=True)["F"]
+    lin = load_problem("dmf", speed=900)
+    ref = lin.evaluate(lin.design_vector("nominal")[None], return_as_dictionary=True)["F"][0]
+    np.testing.assert_allclose(F[0], ref, rtol=1e-7)  # second stage never engaged
+    assert not np.allclose(F[1], ref, rtol=1e-3)  # engaged: a different response
+    with pytest.raises(InputError, match="'ivp' for the nonlinear model dmf_two_stage"):
+        load_problem("dmf_two_stage", speed=900, solver="exact")

@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from tvaopt.errors import unknown_name
-from tvaopt.model.couplings import DRIVE, Coupling
+from tvaopt.model.couplings import DRIVE, Coupling, TwoStageCoupling
 from tvaopt.model.network import Drivetrain, Inertia
 
 LOAD_DEFAULTS = {"kv": 1.0e5, "cv": 0.1}
@@ -64,7 +64,26 @@ def tmf() -> Drivetrain:
     )
 
 
-MODELS: dict[str, Callable[[], Drivetrain]] = {"dmf": dmf, "dmf_tmd": dmf_tmd, "tmf": tmf}
+def dmf_two_stage() -> Drivetrain:
+    """DMF with a two-stage (piecewise linear) arc spring: stiffness ``k1`` up to a twist of
+    ``theta1`` [rad], ``k2`` beyond (:class:`~tvaopt.model.couplings.TwoStageCoupling`).
+
+    Nonlinear: the ``ivp`` solver only. The paper names nonlinear DMFs as future work.
+    """
+    base = dmf()
+    return Drivetrain(
+        name="dmf_two_stage",
+        inertias=base.inertias,
+        couplings=(TwoStageCoupling("Tf", "p", "s", "k1", "c1", k2="k2", theta1="theta1"),
+                   base.couplings[1]),
+        engine_on="p",
+        defaults=LOAD_DEFAULTS,
+        aliases=base.aliases,
+    )
+
+
+MODELS: dict[str, Callable[[], Drivetrain]] = {
+    "dmf": dmf, "dmf_tmd": dmf_tmd, "tmf": tmf, "dmf_two_stage": dmf_two_stage}
 
 
 def get_model(name: str) -> Drivetrain:

@@ -232,6 +232,9 @@ def validate(spec: ProblemSpec, where: str) -> None:
         raise unknown_name("kind", spec.kind, KINDS, where=where)
     if spec.solver not in SOLVERS:
         raise unknown_name("solver", spec.solver, SOLVERS, where=where)
+    if not model.is_linear and spec.solver != "ivp":
+        raise InputError("solver", spec.solver, f"'ivp' for the nonlinear model {model.name} "
+                         "(the closed-form solvers need linear couplings)", where=where)
     if spec.quadrature not in QUADRATURES:
         raise unknown_name("quadrature", spec.quadrature, QUADRATURES, where=where)
     if spec.kind == "range":
