@@ -180,7 +180,7 @@ def test_bad_input(kwargs, match):
     ('version = 2\nname = "x"', r"version = 2.*1"),
     ('version = 1\nname = "x"\nmodel = "dmf"\nkind = "prescribed"', r"variables = None"),
     ('version = 1\nname = "x"\nmodel = "dmx"\nkind = "prescribed"\nvariables = []',
-     r"model = 'dmx'.*dmf, dmf_tmd, tmf"),
+     r"model = 'dmx'.*dmf, dmf_tmd, dmf_two_stage, tmf"),
     ('version = 1\nname = "x"\nmodel = "dmf"\nkind = "prescribed"\n[[variables]]\nname = "k1"'
      '\nunit = "N m/rad"\nlower = "a"\nupper = 2.0', r"variables\[0\].lower = 'a'.*a number"),
     ('version = 1\nname = "x"\nmodel = "dmf"\nkind = "prescribed"\n[[variables]]\nname = "k1"'
