@@ -16,3 +16,16 @@ def random_designs(bounds: dict[str, tuple[float, float]], n: int, seed: int
     """``n`` designs uniform in ``bounds``."""
     rng = np.random.default_rng(seed)
     return {k: rng.uniform(lo, hi, n) for k, (lo, hi) in bounds.items()}
+
+
+def count_measure_rows(problem, monkeypatch) -> list[int]:
+    """Record the batch size of every ``problem.measure`` call (one-batch assertions)."""
+    rows: list[int] = []
+    measure = problem.measure
+
+    def counting(X, measures):
+        rows.append(len(X))
+        return measure(X, measures)
+
+    monkeypatch.setattr(problem, "measure", counting)
+    return rows

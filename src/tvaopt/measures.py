@@ -61,7 +61,7 @@ def parse_measure(name: str, model: Drivetrain) -> Measure:
 
 def unit(measure: Measure) -> str:
     """Unit of a measure: [N m] for torques, [rad] for twists."""
-    return "rad" if measure.signal.startswith("twist") else "N m"
+    return unit_of(measure.signal)
 
 
 def unit_of(name: str) -> str:

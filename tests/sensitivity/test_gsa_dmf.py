@@ -13,6 +13,7 @@ import pytest
 from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 
+from helpers import count_measure_rows
 from tvaopt.errors import InputError
 from tvaopt.problems import load_problem
 from tvaopt.sensitivity import (
@@ -34,16 +35,6 @@ SOBOL_N = 2**10
 CONVERGENCE_TOL = 0.03
 
 
-def _count_rows(problem, monkeypatch):
-    rows: list[int] = []
-    measure = problem.measure
-
-    def counting(X, measures):
-        rows.append(len(X))
-        return measure(X, measures)
-
-    monkeypatch.setattr(problem, "measure", counting)
-    return rows
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +55,7 @@ def test_functional_order_is_the_papers():
 
 def test_mdr_uses_41_evaluations_in_one_batch(monkeypatch):
     problem = load_problem("dmf", speed=800)
-    rows = _count_rows(problem, monkeypatch)
+    rows = count_measure_rows(problem, monkeypatch)
     S = run_gsa(problem, "nominal", DMF_FUNCTIONALS, N=10)
     assert rows == [41] and S["evaluations"] == 41 == mdr.evaluations(4, 10)
     assert S["design"] == TABLE1_NOMINAL

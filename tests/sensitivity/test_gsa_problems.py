@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
+from helpers import count_measure_rows
 from tvaopt.errors import InputError
 from tvaopt.problems import load_problem
 from tvaopt.sensitivity import (
@@ -26,16 +27,6 @@ TABLE6_INITIAL = dict(zip(TMD_NAMES, [12732.0, 30.0, 1.8, 0.9, 7785.0, 0.31, 0.0
                           strict=True))
 
 
-def _count_rows(problem, monkeypatch):
-    rows: list[int] = []
-    measure = problem.measure
-
-    def counting(X, measures):
-        rows.append(len(X))
-        return measure(X, measures)
-
-    monkeypatch.setattr(problem, "measure", counting)
-    return rows
 
 
 def test_functional_sets_are_the_papers():
@@ -48,7 +39,7 @@ def test_functional_sets_are_the_papers():
 @pytest.mark.parametrize("speed", [800, 1200])
 def test_dmf_tmd_eight_functionals(speed, monkeypatch):
     problem = load_problem("dmf_tmd", speed=speed)
-    rows = _count_rows(problem, monkeypatch)
+    rows = count_measure_rows(problem, monkeypatch)
     S = run_gsa(problem, "nominal", TMD_FUNCTIONALS)
     assert rows == [7 * 10 + 1] and S["evaluations"] == 71
     assert S["design"] == TABLE3_INITIAL
@@ -66,7 +57,7 @@ def test_range_problems_two_functionals(name, nominal, monkeypatch):
     problem = load_problem(name)
     x0 = np.array([list(nominal.values())])
     per_speed = problem.measure_by_speed(x0, list(RANGE_FUNCTIONALS))
-    rows = _count_rows(problem, monkeypatch)
+    rows = count_measure_rows(problem, monkeypatch)
     S = run_gsa(problem, "nominal", RANGE_FUNCTIONALS)
     m = len(nominal)
     assert rows == [m * 10 + 1] and S["evaluations"] == m * 10 + 1
@@ -85,7 +76,7 @@ def test_range_problems_two_functionals(name, nominal, monkeypatch):
 def test_inertias_must_stay_positive(monkeypatch):
     problem = load_problem("dmf", speed=800)
     assert positive_inputs(problem).tolist() == [False, False, True, True]
-    rows = _count_rows(problem, monkeypatch)
+    rows = count_measure_rows(problem, monkeypatch)
     # a loosened lower limit does not make a non-positive inertia physical
     with pytest.raises(InputError, match=r"Js sample point.*> 0 \('Js' is an inertia\)"):
         run_gsa(problem, "nominal", ["std_Tg"], sd={"Js": 0.5}, lower_limits={"Js": -1.0})
@@ -98,7 +89,7 @@ def test_inertias_must_stay_positive(monkeypatch):
 def test_zero_damping_design_needs_an_absolute_sd(monkeypatch):
     problem = load_problem("dmf", speed=1200)
     undamped = {**problem.named_designs["nominal"], "c1": 0.0}
-    rows = _count_rows(problem, monkeypatch)
+    rows = count_measure_rows(problem, monkeypatch)
     with pytest.raises(InputError, match=r"sd\['c1'\].*absolute sd"):
         run_gsa(problem, undamped, ["std_Tg"])
     assert rows == []

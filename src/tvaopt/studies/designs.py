@@ -97,7 +97,7 @@ def check_named(ref: DesignRef, default_problem: str, where: str, key: str) -> N
     if ref.design is None and ref.values is None:
         return
     name = ref.problem or default_problem
-    p = load_problem(name, **_speed_stub(name))
+    p = load_any_speed(name)
     if ref.design is not None and ref.design not in p.named_designs:
         raise InputError(key, ref.design, "a named design of problem "
                          f"{p.name}: " + ", ".join(p.named_designs), where=where)
@@ -108,11 +108,16 @@ def check_named(ref: DesignRef, default_problem: str, where: str, key: str) -> N
             raise InputError(f"{key}.values", exc.value, exc.allowed, where=where) from None
 
 
-def _speed_stub(problem: str) -> dict[str, Any]:
-    """Prescribed-speed problems need a speed to load; any will do for names and bounds."""
+def load_any_speed(problem: str, options: Mapping[str, Any] | None = None) -> Any:
+    """Load a problem for its model, scenario, names, bounds and designs.
+
+    Prescribed-speed problems need a speed to load; a placeholder is given when the file
+    has none (callers that evaluate pass their speeds to the solver themselves).
+    """
     from tvaopt.problems.spec import load_spec
     spec = load_spec(resolve_problem_path(problem))
-    return {"speed": 1000.0} if spec.kind == "prescribed" and spec.speed is None else {}
+    stub = {"speed": 1000.0} if spec.kind == "prescribed" and spec.speed is None else {}
+    return load_problem(problem, **{**stub, **(options or {})})
 
 
 def resolve(ref: DesignRef, default_problem: str, out_dir: Path) -> tuple[str, dict[str, float]]:
@@ -124,7 +129,7 @@ def resolve(ref: DesignRef, default_problem: str, out_dir: Path) -> tuple[str, d
     if ref.values is not None:
         return problem, dict(ref.values)
     if ref.design is not None:
-        p = load_problem(problem, **_speed_stub(problem))
+        p = load_any_speed(problem)
         return problem, {k: float(v) for k, v in p.named_designs[ref.design].items()}
     index_path = out_dir / str(ref.from_study) / "fronts.json"
     if not index_path.is_file():

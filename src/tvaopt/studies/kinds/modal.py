@@ -25,10 +25,9 @@ import numpy as np
 from tvaopt.errors import InputError
 from tvaopt.io import write_table_csv
 from tvaopt.plotting import campbell, campbell_crossings, save_figure
-from tvaopt.problems import load_problem
 from tvaopt.solvers import modal_analysis
 from tvaopt.studies.config import Checker, StudyConfig
-from tvaopt.studies.designs import _speed_stub
+from tvaopt.studies.designs import load_any_speed
 from tvaopt.studies.kinds._common import (
     Task,
     designs,
@@ -56,7 +55,7 @@ def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
 
 def run_modes(problem: str, opts: dict[str, Any], values: dict[str, float]) -> dict[str, Any]:
     """Modes of one design (a task)."""
-    p = load_problem(problem, **{**_speed_stub(problem), **opts})
+    p = load_any_speed(problem, opts)
     m = modal_analysis(p.model, p.decode(p.design_vector(values)[None]))
     return {"undamped_hz": m.undamped_hz[0], "damped_hz": m.damped_hz[0],
             "damping_ratio": m.damping_ratio[0]}

@@ -25,10 +25,9 @@ from tvaopt.errors import InputError
 from tvaopt.io import write_table_csv
 from tvaopt.measures import measure_names, speed_integral, unit_of
 from tvaopt.plotting import measure_vs_speed, save_figure
-from tvaopt.problems import load_problem
 from tvaopt.solvers import evaluate
 from tvaopt.studies.config import Checker, StudyConfig
-from tvaopt.studies.designs import _speed_stub
+from tvaopt.studies.designs import load_any_speed
 from tvaopt.studies.kinds._common import (
     Task,
     designs,
@@ -48,7 +47,7 @@ def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
     refs = designs(ck, problem)
     measures = ck.list("measures", ["std_Tg"])
     for r in refs:
-        p = load_problem(r.problem or problem, **_speed_stub(r.problem or problem))
+        p = load_any_speed(r.problem or problem)
         for m in measures:
             if m not in measure_names(p.model):
                 raise InputError("measures", m, f"measure names of model {p.model.name}: "
@@ -62,7 +61,7 @@ def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
 def run_curve(problem: str, opts: dict[str, Any], values: dict[str, float],
               speeds_rpm: list[float], measures: list[str]) -> dict[str, np.ndarray]:
     """Measures of one design at every speed (a task), (S,) each."""
-    p = load_problem(problem, **{**_speed_stub(problem), **opts})
+    p = load_any_speed(problem, opts)
     params = p.decode(p.design_vector(values)[None])
     vals, _ = evaluate(p.model, params, speeds_rpm, measures, scenario=p.spec.scenario,
                        solver=p.spec.solver, **p.solver_options)

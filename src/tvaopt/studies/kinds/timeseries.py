@@ -27,10 +27,9 @@ from tvaopt.io import write_table_csv
 from tvaopt.measures import unit_of
 from tvaopt.model.excitation import rpm_to_rad_s
 from tvaopt.plotting import save_figure, time_histories
-from tvaopt.problems import load_problem
 from tvaopt.solvers import simulate
 from tvaopt.studies.config import Checker, StudyConfig
-from tvaopt.studies.designs import _speed_stub
+from tvaopt.studies.designs import load_any_speed
 from tvaopt.studies.kinds._common import (
     Task,
     designs,
@@ -49,7 +48,7 @@ def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
     sp = speeds(ck)
     refs = designs(ck, problem)
     signals = ck.list("signals", ["Tg"])
-    p = load_problem(problem, **_speed_stub(problem))
+    p = load_any_speed(problem)
     for s in signals:
         if s not in p.model.signal_names:
             raise InputError("signals", s, "signals of model " + p.model.name + ": "
@@ -65,7 +64,7 @@ def validate(ck: Checker) -> tuple[dict[str, Any], tuple[str, ...]]:
 def run_series(problem: str, opts: dict[str, Any], values: dict[str, float], speed: float,
                signals: list[str], t_end: float | None) -> dict[str, np.ndarray]:
     """Time response of one design at one speed (a task)."""
-    p = load_problem(problem, **{**_speed_stub(problem), **opts})
+    p = load_any_speed(problem, opts)
     scen = p.spec.scenario if t_end is None else p.spec.scenario.with_(t_end=t_end)
     params = {k: v[0] for k, v in p.decode(p.design_vector(values)[None]).items()}
     r = simulate(p.model, params, speed, scenario=scen, solver=p.spec.solver, signals=signals,
@@ -107,7 +106,7 @@ def write(cfg: StudyConfig, results: list[dict[str, np.ndarray]], out_root: Path
             save_figure(fig, folder / fname)
             figures.append(fname)
     if d["engine_torque"]:
-        p = load_problem(d["problem"], **_speed_stub(d["problem"]))
+        p = load_any_speed(d["problem"])
         t = results[0]["t"]
         eng = p.spec.scenario.engine
         fig = time_histories(t, {f"{sp:g} rpm": eng.torque(t, float(rpm_to_rad_s(sp)))
