@@ -77,7 +77,7 @@ class CouplingKind:
         return tuple(q.role for q in self.params)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sign(x: float) -> float:
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
@@ -193,9 +193,13 @@ def compiled_dispatch() -> Callable[..., tuple[float, float]]:
     lines = ["def dispatch(kind, p, k, c, twist, rate, state, speed):"]
     namespace: dict[str, Any] = {}
     for name, i in KIND_IDS.items():
-        namespace[f"f{i}"] = KINDS[name].torque
+        # inlined (numba IR) with error_model="numpy" (a division by zero gives inf/NaN, no
+        # exception path): the compiled right-hand side then holds no calls at all
+        torque = KINDS[name].torque
+        namespace[f"f{i}"] = njit(inline="always", error_model="numpy")(
+            getattr(torque, "py_func", torque))
         lines += [f"    if kind == {i}:",
                   f"        return f{i}(p, k, c, twist, rate, state, speed)"]
     lines.append("    return 0.0, 0.0")
     exec("\n".join(lines), namespace)
-    return njit(namespace["dispatch"])
+    return njit(inline="always", error_model="numpy")(namespace["dispatch"])

@@ -2,8 +2,12 @@
 
 ``"exact"``
     Closed-form LTI response (:mod:`.exact`); vectorised over designs x speeds.
+``"compiled"``
+    A numba-compiled Dormand-Prince 5(4) (:mod:`.compiled`); any network made of the kind
+    table's couplings, a whole batch of designs x speeds in one call.
 ``"ivp"``
-    :func:`scipy.integrate.solve_ivp` (:mod:`.ivp`); any coupling, linear or not.
+    :func:`scipy.integrate.solve_ivp` (:mod:`.ivp`); any coupling, linear or not (also
+    Python-only couplings); the reference for the compiled solver.
 ``"steady"``
     Periodic steady state by frequency response (:mod:`.steady`).
 
@@ -25,14 +29,15 @@ from tvaopt.measures import combine, parse_measure
 from tvaopt.model.excitation import check_speeds, rpm_to_rad_s
 from tvaopt.model.network import Drivetrain
 from tvaopt.scenario import Scenario
-from tvaopt.solvers import exact, ivp, steady
+from tvaopt.solvers import compiled, exact, ivp, steady
 from tvaopt.solvers.modal import ModalResult, modal_analysis
 from tvaopt.solvers.result import SimulationResult
 
-SOLVERS = ("exact", "ivp", "steady")
-NONLINEAR_SOLVERS = ("ivp",)
+SOLVERS = ("exact", "compiled", "ivp", "steady")
+NONLINEAR_SOLVERS = ("compiled", "ivp")
 """Solvers that integrate nonlinear networks (couplings with elements, full pendulums)."""
 IVP_OPTIONS = ("method", "rtol", "atol", "max_step", "errors")
+COMPILED_OPTIONS = ("rtol", "atol", "max_step", "max_steps", "errors")
 CLOSED_FORM_OPTIONS = ("errors",)
 
 __all__ = ["NONLINEAR_SOLVERS", "SOLVERS", "ModalResult", "SimulationResult", "evaluate",
@@ -92,10 +97,11 @@ def evaluate(model: Drivetrain, params: Mapping[str, Any], speeds_rpm: Any,
         Measure names (:mod:`tvaopt.measures`), e.g. ``["std_Tg", "ptp_twist"]``.
     scenario : Scenario, optional
         Loads, response and window (default :class:`~tvaopt.scenario.Scenario`).
-    solver : {"exact", "ivp", "steady"}
+    solver : {"exact", "compiled", "ivp", "steady"}
         ``"exact"`` with ``scenario.response == "steady"`` is the same as ``"steady"``.
     **options
-        ``ivp``: method, rtol, atol, max_step, errors; ``exact``/``steady``: errors.
+        ``ivp``: method, rtol, atol, max_step, errors; ``compiled``: rtol, atol, max_step,
+        max_steps, errors; ``exact``/``steady``: errors.
         ``errors="raise"`` (default) raises :class:`~tvaopt.errors.SimulationError` on a
         numerical failure; ``errors="nan"`` gives NaN for the failed designs instead.
 
@@ -118,10 +124,12 @@ def evaluate(model: Drivetrain, params: Mapping[str, Any], speeds_rpm: Any,
     signals = list(dict.fromkeys(m.signal for m in parsed))
     extrema = any(m.needs_extrema for m in parsed)
     opts = dict(options)
-    if solver == "ivp":
-        pop_options(opts, IVP_OPTIONS, where="solver ivp")
+    if solver in ("ivp", "compiled"):
+        pop_options(opts, IVP_OPTIONS if solver == "ivp" else COMPILED_OPTIONS,
+                    where=f"solver {solver}")
         canon = [model.canonical_signal(s) for s in signals]
-        stats, ok = ivp.statistics(model, params, omega, scenario, canon, extrema, **opts)
+        mod = ivp if solver == "ivp" else compiled
+        stats, ok = mod.statistics(model, params, omega, scenario, canon, extrema, **opts)
     else:
         pop_options(opts, CLOSED_FORM_OPTIONS, where=f"solver {solver}")
         errors = check_choice(opts.get("errors", "raise"), "errors", ("raise", "nan"))
@@ -162,7 +170,8 @@ def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
     signals : sequence of str, optional
         Signals to return (default all of the model's).
     **options
-        ``ivp`` options (method, rtol, atol, max_step).
+        ``ivp`` options (method, rtol, atol, max_step); ``compiled`` options (rtol, atol,
+        max_step, max_steps).
 
     Returns
     -------
@@ -189,9 +198,11 @@ def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
         model.canonical_signal(sig)
     canon = [model.canonical_signal(sig) for sig in names]
     opts = dict(options)
-    if solver == "ivp":
-        pop_options(opts, IVP_OPTIONS[:-1], where="solver ivp")
-        z, sig = ivp.time_series(model, p, omega, scenario, t, canon, **opts)
+    if solver in ("ivp", "compiled"):
+        known = IVP_OPTIONS if solver == "ivp" else COMPILED_OPTIONS
+        pop_options(opts, known[:-1], where=f"solver {solver}")
+        mod = ivp if solver == "ivp" else compiled
+        z, sig = mod.time_series(model, p, omega, scenario, t, canon, **opts)
     else:
         pop_options(opts, (), where=f"solver {solver}")
         system = model.assemble(p, np.array([omega]))

@@ -1,0 +1,121 @@
+"""The compiled solver: its integrator is scipy's RK45, its physics agrees with the closed
+form, and its failures are errors (or NaN by policy), never plausible numbers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from scipy.integrate import RK45
+
+from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
+from tvaopt.errors import InputError, SimulationError
+from tvaopt.model import Coupling, Drivetrain, dmf, dmf_tmd, dmf_two_stage
+from tvaopt.solvers import _dopri, compiled, evaluate, simulate
+
+STD_PTP = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_Tf", "std_twist", "ptp_twist"]
+TWO_STAGE = {**NOMINAL, "k2": 40000.0, "theta1": 0.03}
+
+
+def test_the_pair_is_scipys_dormand_prince():
+    np.testing.assert_array_equal(_dopri.C[:6], RK45.C)
+    np.testing.assert_array_equal(_dopri.A, RK45.A)
+    np.testing.assert_array_equal(_dopri.B, RK45.B)
+    np.testing.assert_array_equal(_dopri.E, RK45.E)
+    np.testing.assert_allclose(_dopri.P, RK45.P, rtol=1e-15, atol=1e-15)
+
+
+def test_same_steps_as_scipy_rk45():
+    """Same pair, same step-size control, same start: the measures of a network without
+    element states match scipy's RK45 at the same tolerances (not only to the tolerance)."""
+    for model, p in ((dmf_two_stage(), TWO_STAGE), (dmf(), NOMINAL)):
+        c, _ = evaluate(model, p, [800, 1500], ["std_Tg", "std_Tf"], solver="compiled",
+                        rtol=1e-5, atol=1e-5)
+        s, _ = evaluate(model, p, [800, 1500], ["std_Tg", "std_Tf"], solver="ivp",
+                        method="RK45", rtol=1e-5, atol=1e-5)
+        for m in c:
+            np.testing.assert_allclose(c[m], s[m], rtol=1e-9)
+
+
+@pytest.mark.parametrize(("model", "bounds", "extra"), [
+    (dmf, TABLE1_BOUNDS, []), (dmf_tmd, TABLE3_BOUNDS, ["std_Tf0", "ptp_Tf0"])])
+def test_agrees_with_the_exact_solver(model, bounds, extra):
+    d = random_designs(bounds, 10, seed=7)
+    ms = STD_PTP + extra
+    c, ok = evaluate(model(), d, [800, 1300, 1900], ms, solver="compiled")
+    ex, _ = evaluate(model(), d, [800, 1300, 1900], ms)
+    assert ok.all()
+    for m in ms:
+        np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
+
+
+def test_time_series_agrees_with_the_exact_solver():
+    t = np.linspace(0.0, 0.3, 601)
+    c = simulate(dmf(), NOMINAL, 1100, solver="compiled", t=t)
+    ex = simulate(dmf(), NOMINAL, 1100, t=t)
+    for name in ("Tg", "Tf", "twist", "vel_s", "acc_p"):
+        scale = np.ptp(ex[name])
+        np.testing.assert_allclose(c[name], ex[name], atol=1e-7 * scale, err_msg=name)
+    np.testing.assert_allclose(c.x, ex.x, atol=1e-9)
+
+
+def test_a_batch_is_its_rows():
+    d = random_designs({**TABLE1_BOUNDS, "k2": (20000, 60000), "theta1": (0.02, 0.04)}, 6,
+                       seed=3)
+    batch, _ = evaluate(dmf_two_stage(), d, [900, 1700], STD_PTP, solver="compiled")
+    for b in (0, 5):
+        one, _ = evaluate(dmf_two_stage(), {k: v[b] for k, v in d.items()}, [900, 1700],
+                          STD_PTP, solver="compiled")
+        for m in STD_PTP:
+            np.testing.assert_array_equal(batch[m][b], one[m][0])  # deterministic rows
+
+
+def test_python_only_coupling_points_to_ivp():
+    @dataclass(frozen=True)
+    class Custom(Coupling):
+        linear = False
+
+    base = dmf()
+    model = Drivetrain("custom", base.inertias, (Custom("Tf", "p", "s", "k1", "c1"),
+                                                 base.couplings[1]), "p", base.defaults,
+                       base.aliases)
+    with pytest.raises(InputError, match=r"couplings.Tf = 'Custom'.*use solver 'ivp'"):
+        evaluate(model, NOMINAL, 800, ["std_Tg"], solver="compiled")
+    with pytest.raises(InputError, match=r"use solver 'ivp'"):
+        simulate(model, NOMINAL, 800, solver="compiled")
+
+
+def test_options_are_checked():
+    with pytest.raises(InputError, match=r"option = 'method'"):
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled", method="RK45")
+    with pytest.raises(InputError, match=r"rtol = -1"):
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled", rtol=-1.0)
+    with pytest.raises(InputError, match=r"max_steps = 0"):
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled", max_steps=0)
+    with pytest.raises(InputError, match=r"response = 'steady'"):
+        from tvaopt.scenario import Scenario
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled",
+                 scenario=Scenario(response="steady"))
+
+
+def test_failures_raise_or_give_nan_by_policy():
+    loose = {**NOMINAL, "k1": np.array([12732.0, 0.0]), "c1": 0.0}  # a primary held by nothing
+    with pytest.raises(SimulationError, match=r"design 1 at 800 rpm: no static equilibrium"):
+        evaluate(dmf(), loose, 800, ["std_Tg"], solver="compiled")
+    vals, ok = evaluate(dmf(), loose, [800, 1000], ["std_Tg", "ptp_Tg"], solver="compiled",
+                        errors="nan")
+    assert list(ok) == [True, False]
+    assert np.isnan(vals["std_Tg"][1]).all() and np.isfinite(vals["ptp_Tg"][0]).all()
+    with pytest.raises(SimulationError, match="more than max_steps"):
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled", max_steps=50)
+    with pytest.raises(SimulationError, match="more than max_steps"):
+        simulate(dmf(), NOMINAL, 800, solver="compiled", max_steps=50)
+
+
+def test_kernel_cache_key_covers_the_inlined_sources():
+    """numba's cache checks only a function's own file: the kernels' key is the hash of
+    every file they inline, so an edit to a kind recompiles them."""
+    names = {p.rsplit("/", 1)[-1] for p in compiled.kernel_sources()}
+    assert {"kinds.py", "pendulums.py", "_compiled_rhs.py", "_compiled_rows.py",
+            "_dopri.py", "_network.py"} <= names

@@ -1,0 +1,131 @@
+"""Friction and stops against closed forms (not against another solver).
+
+A Jenkins element driven through a cycle of twist amplitude A dissipates
+4 T_f (A - clearance - slip) per cycle above its slip threshold and nothing below it (its
+loop is rate-independent, so the drive's frequency does not matter); a stop holds the twist
+at its angle plus the contact compliance; the static start solves the piecewise-linear
+spring law exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tvaopt.model import EngineOrder, EngineTorque, LoadDrive, dmf_arc_spring
+from tvaopt.model.kinds import KINDS
+from tvaopt.model.schema import from_dict
+from tvaopt.scenario import Scenario
+from tvaopt.solvers import evaluate, simulate
+
+SLIP = 1e-3
+FRICTION = KINDS["friction"].torque.py_func
+
+
+def element_loop_energy(T0: float, mu_r: float, speed: float, clearance: float, A: float,
+                        n: int = 40000, cycles: int = 3) -> float:
+    """Energy [J] the friction element takes in over the last of ``cycles`` cycles of the
+    twist A sin(2 pi t): its slider integrated by explicit midpoint steps, n a cycle, and
+    the loop area by the trapezoidal rule (an integration independent of both solvers)."""
+    p = np.array([T0, mu_r, SLIP, clearance])
+    u, theta_old, T_old, energy = 0.0, 0.0, 0.0, 0.0
+    for i in range(cycles * n):
+        tm = (i + 0.5) / n
+        _, du = FRICTION(p, 0.0, 0.0, A * np.sin(2 * np.pi * tm),
+                         2 * np.pi * A * np.cos(2 * np.pi * tm), u, speed)
+        u += du / n
+        theta = A * np.sin(2 * np.pi * (i + 1) / n)
+        T, _ = FRICTION(p, 0.0, 0.0, theta, 0.0, u, speed)
+        if i >= (cycles - 1) * n:
+            energy += 0.5 * (T + T_old) * (theta - theta_old)
+        theta_old, T_old = theta, T
+    return energy
+
+
+@pytest.mark.parametrize(("T0", "mu_r", "speed", "clearance", "A"), [
+    (20.0, 0.0, 0.0, 0.0, 5 * SLIP),
+    (20.0, 0.0, 0.0, 0.0, 2 * SLIP),
+    (10.0, 1e-3, 150.0, 0.0, 20 * SLIP),      # level 10 + 22.5 N m: centrifugal friction
+    (15.0, 0.0, 0.0, 3 * SLIP, 10 * SLIP),   # behind a clearance
+])
+def test_element_loop_dissipates_4_T_A_minus_slip(T0, mu_r, speed, clearance, A):
+    level = T0 + mu_r * speed**2
+    closed = 4 * level * (A - clearance - SLIP)
+    energy = element_loop_energy(T0, mu_r, speed, clearance, A)
+    assert energy == pytest.approx(closed, rel=0.02)   # the issue's target
+    assert energy == pytest.approx(closed, rel=1e-3)   # what the element achieves
+
+
+def test_element_below_slip_dissipates_nothing():
+    above = element_loop_energy(20.0, 0.0, 0.0, 0.0, 5 * SLIP)
+    for A in (0.3 * SLIP, 0.9 * SLIP):
+        assert abs(element_loop_energy(20.0, 0.0, 0.0, 0.0, A)) <= 1e-6 * above
+    # behind a clearance, an amplitude inside the play and the stick twist neither
+    assert abs(element_loop_energy(20.0, 0.0, 0.0, 2 * SLIP, 2.8 * SLIP)) <= 1e-6 * above
+
+
+def rig():
+    """A friction element between a very heavy inertia (held by a weak spring) and the
+    drive: its twist is the drive's prescribed oscillation."""
+    return from_dict({
+        "name": "friction_rig", "engine": "a",
+        "inertias": [{"name": "a", "J": 1e9}],
+        "couplings": [
+            {"name": "F", "between": ["a", "drive"], "k": 0.0, "c": 0.0, "kind": "friction",
+             "friction": "T0", "mu_r": "mu_r", "slip": SLIP, "clearance": "clearance"},
+            {"name": "H", "between": ["a", "drive"], "k": 1.0, "c": 0.0}]})
+
+
+@pytest.mark.parametrize("solver", ["compiled", "ivp"])
+def test_solvers_reproduce_the_loop_energy(solver):
+    A, speed_rpm, T0, mu_r, clearance = 6 * SLIP, 600.0, 12.0, 2e-4, 1.5 * SLIP
+    omega = 2 * np.pi * speed_rpm / 60
+    ratio = 0.05  # drive frequency 0.05 omega: a period of 2 s
+    sc = Scenario(engine=EngineTorque(mean=0.0, orders=(EngineOrder(3.0, 0.0),)),
+                  drive=LoadDrive(amplitude=A, frequency_ratio=ratio), t_end=6.0)
+    period = 2 * np.pi / (ratio * omega)
+    t = np.linspace(0.0, 3 * period, 30001)
+    opts = {} if solver == "compiled" else {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+    r = simulate(rig(), {"T0": T0, "mu_r": mu_r, "clearance": clearance}, speed_rpm,
+                 scenario=sc, solver=solver, signals=["F", "twist_F"], t=t, **opts)
+    last = t >= 2 * period
+    T, theta = r["F"][last], r["twist_F"][last]
+    energy = abs(np.sum(0.5 * (T[1:] + T[:-1]) * np.diff(theta)))
+    level = T0 + mu_r * omega**2   # the friction level grows with the square of the speed
+    assert np.max(np.abs(theta + A * np.sin(ratio * omega * t[last]))) < 1e-4 * A
+    assert energy == pytest.approx(4 * level * (A - clearance - SLIP), rel=2e-3)
+
+
+STOP_DESIGN = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9, "k2": 12732.0, "theta1": 1.0,
+               "T_fr": 0.0, "mu_r": 0.0, "slip": SLIP, "clearance": 0.0, "kv": 1e5, "cv": 0.1}
+
+
+@pytest.mark.parametrize("k_stop", [2e5, 1e6])
+def test_stop_limits_the_twist_to_its_angle_plus_compliance(k_stop):
+    stop, k1 = 0.03, STOP_DESIGN["k1"]
+    free, _ = evaluate(dmf_arc_spring(), {**STOP_DESIGN, "theta_stop": 1.0, "k_stop": k_stop},
+                       800, ["max_twist"], solver="compiled")
+    assert free["max_twist"][0, 0] > 1.2 * stop   # without the stop the twist goes past it
+    v, _ = evaluate(dmf_arc_spring(), {**STOP_DESIGN, "theta_stop": stop, "k_stop": k_stop},
+                    800, ["max_twist", "max_Tf"], solver="compiled")
+    # at the largest twist the twist rate is 0, so the coupling torque is the springs':
+    # k1 theta + k_stop (theta - stop) <= max Tf
+    bound = (v["max_Tf"][0, 0] + k_stop * stop) / (k1 + k_stop)
+    assert stop < v["max_twist"][0, 0] <= 1.01 * bound
+    assert v["max_twist"][0, 0] < 0.5 * (stop + free["max_twist"][0, 0])
+
+
+def test_static_start_solves_the_piecewise_linear_springs():
+    """Mean torque 300 N m through a first stage to 0.01 rad, a second stage and stops."""
+    Tm, k1, k2, th1, ks, stop = 300.0, 12732.0, 30000.0, 0.01, 4e5, 0.014
+    d = {**STOP_DESIGN, "k2": k2, "theta1": th1, "theta_stop": 1.0, "k_stop": ks}
+    # the second stage: k1 th1 + k2 (theta - th1) = Tm
+    twist = simulate(dmf_arc_spring(), d, 800, solver="compiled", signals=["twist"],
+                     t=np.array([0.0, 1e-6]))["twist"][0]
+    assert twist == pytest.approx(th1 + (Tm - k1 * th1) / k2, rel=1e-10)
+    # and into the stop: k1 th1 + k2 (theta - th1) + ks (theta - stop) = Tm
+    twist = simulate(dmf_arc_spring(), {**d, "theta_stop": stop}, 800, solver="compiled",
+                     signals=["twist"], t=np.array([0.0, 1e-6]))["twist"][0]
+    expected = (Tm - k1 * th1 + k2 * th1 + ks * stop) / (k2 + ks)
+    assert stop < expected < (Tm - k1 * th1) / k2 + th1
+    assert twist == pytest.approx(expected, rel=1e-10)
