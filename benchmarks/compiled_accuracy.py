@@ -20,7 +20,7 @@ import numpy as np
 from tvaopt import load_problem
 from tvaopt.solvers import compiled, evaluate
 
-PROBLEMS = ("dmf_two_stage", "dmf_arc_spring")
+PROBLEMS = ("dmf_two_stage", "dmf_arc_spring", "dmf_cpva")
 SPEEDS = (800.0, 1100.0, 1800.0)
 MEASURES = [f"{s}_{g}" for g in ("Tg", "Tf", "twist") for s in ("std", "ptp")]
 REFERENCE = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}

@@ -4,16 +4,19 @@ form, and its failures are errors (or NaN by policy), never plausible numbers.""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import RK45
 
+import tvaopt
 from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
-from tvaopt.errors import InputError, SimulationError
+from tvaopt.errors import FAILED_OBJECTIVE, InputError, SimulationError
 from tvaopt.model import Coupling, Drivetrain, dmf, dmf_tmd, dmf_two_stage
 from tvaopt.solvers import _dopri, compiled, evaluate, simulate
 
+PROBLEMS = Path(__file__).parents[1] / "problems"
 STD_PTP = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_Tf", "std_twist", "ptp_twist"]
 TWO_STAGE = {**NOMINAL, "k2": 40000.0, "theta1": 0.03}
 
@@ -41,7 +44,7 @@ def test_same_steps_as_scipy_rk45():
 @pytest.mark.parametrize(("model", "bounds", "extra"), [
     (dmf, TABLE1_BOUNDS, []), (dmf_tmd, TABLE3_BOUNDS, ["std_Tf0", "ptp_Tf0"])])
 def test_agrees_with_the_exact_solver(model, bounds, extra):
-    d = random_designs(bounds, 10, seed=7)
+    d = random_designs(bounds, 20, seed=7)
     ms = STD_PTP + extra
     c, ok = evaluate(model(), d, [800, 1300, 1900], ms, solver="compiled")
     ex, _ = evaluate(model(), d, [800, 1300, 1900], ms)
@@ -119,3 +122,47 @@ def test_kernel_cache_key_covers_the_inlined_sources():
     names = {p.rsplit("/", 1)[-1] for p in compiled.kernel_sources()}
     assert {"kinds.py", "pendulums.py", "_compiled_rhs.py", "_compiled_rows.py",
             "_dopri.py", "_network.py"} <= names
+
+
+def test_step_size_collapse_is_a_failed_design_never_a_number():
+    """An end stop of 1e36 N m/rad needs steps below the spacing of the floating-point
+    times: the solver raises, and the Problem's failure policy makes it a failed design while
+    the design that stays off the stop keeps its values."""
+    stiff = {"k_stop": 1e36, "theta_stop": 0.026}
+    p = tvaopt.load_problem("dmf_arc_spring", speed=800, parameters=stiff)
+    on_stop = p.design_vector("nominal")              # max twist 0.038 rad: hits the stop
+    off = on_stop.copy()
+    off[p.var_names.index("k1")], off[p.var_names.index("Js")] = 26242.0, 2.0  # 0.023 rad
+    with pytest.raises(SimulationError, match=r"design 0 at 800 rpm: .*step-size collapse"):
+        p.measure(on_stop[None], ["std_Tg"])
+    F = p.evaluate(np.array([on_stop, off]))
+    assert (F[0] == FAILED_OBJECTIVE).all() and p.n_failed == 1
+    free = tvaopt.load_problem("dmf_arc_spring", speed=800).evaluate(off[None])
+    np.testing.assert_array_equal(F[1], free[0])      # the stop is not reached: same numbers
+
+
+def test_tolerance_below_the_floating_point_limit_is_rejected():
+    with pytest.raises(InputError, match=r"rtol = 1e-300.*>= 2.22e-14"):
+        evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled", rtol=1e-300)
+
+
+def test_nonlinear_problems_default_to_the_compiled_solver_and_one_call(monkeypatch, tmp_path):
+    """A problem file without ``solver`` on a nonlinear model uses ``compiled``, and the
+    pymoo Problem hands it the whole population at once (no elementwise loop)."""
+    text = (PROBLEMS / "dmf_arc_spring.toml").read_text()
+    assert 'solver = "compiled"\n' in text
+    path = tmp_path / "no_solver.toml"
+    path.write_text(text.replace('solver = "compiled"\n', "").replace(
+        'name = "dmf_arc_spring"', 'name = "no_solver"'))
+    calls = []
+    real = compiled.statistics
+
+    def counting(model, params, *args, **kwargs):
+        calls.append(next(iter(params.values())).shape[0])
+        return real(model, params, *args, **kwargs)
+
+    monkeypatch.setattr(compiled, "statistics", counting)
+    p = tvaopt.load_problem(path, speed=800)
+    assert p.spec.solver == "compiled" and not p.elementwise
+    p.evaluate(np.random.default_rng(0).uniform(p.xl, p.xu, (12, p.n_var)))
+    assert calls == [12]

@@ -117,16 +117,24 @@ def test_free_motion_conserves_energy():
     assert np.ptp(sol.sol(np.linspace(0, 0.4, 2001))[2]) > 1e-3  # the host does exchange energy
 
 
-def test_small_amplitude_nonlinear_response_is_the_linear_one():
+@pytest.mark.parametrize(("solver", "options"), [
+    ("ivp", TIGHT), ("compiled", {"rtol": 1e-11, "atol": 1e-13})])
+@pytest.mark.parametrize(("amplitude", "rtol"), [(25.0, 1e-3), (2.5, 1e-5)])
+def test_small_amplitude_nonlinear_response_is_the_linear_one(solver, options, amplitude,
+                                                              rtol):
+    """Each integrating solver's own full pendulum equations tend to the linearised ones
+    (assembled apart, matrices checked by hand above): the difference falls with the square
+    of the pendulum's amplitude."""
     p = tvaopt.load_problem("dmf_cpva", speed=1000)
     sc = p.spec.scenario.with_(engine=tvaopt.model.EngineTorque(orders=(
-        tvaopt.model.EngineOrder(amplitude=25.0),)))
+        tvaopt.model.EngineOrder(amplitude=amplitude),)))
     params = p.decode(p.design_vector("nominal")[None])
     lin, _ = tvaopt.evaluate(p.model, params, [1000], ["std_Tg", "peak_phi_cpva"], scenario=sc)
     full, _ = tvaopt.evaluate(p.model, params, [1000], ["std_Tg", "peak_phi_cpva"], scenario=sc,
-                              solver="ivp", **TIGHT)
-    assert lin["peak_phi_cpva"][0, 0] < 0.02
-    np.testing.assert_allclose(full["std_Tg"], lin["std_Tg"], rtol=1e-3)
+                              solver=solver, **options)
+    assert lin["peak_phi_cpva"][0, 0] < 0.02 * amplitude / 25.0
+    np.testing.assert_allclose(full["std_Tg"], lin["std_Tg"], rtol=rtol)
+    np.testing.assert_allclose(full["peak_phi_cpva"], lin["peak_phi_cpva"], rtol=10 * rtol)
 
 
 def test_campbell_shows_the_order_tuned_mode():

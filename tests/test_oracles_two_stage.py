@@ -16,24 +16,30 @@ from tvaopt.model import EngineOrder, EngineTorque, dmf_two_stage
 
 NOMINAL = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
 TIGHT = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-12}
+SOLVERS = {"ivp": TIGHT, "compiled": {"rtol": 1e-11, "atol": 1e-12}}
+"""Both integrators of nonlinear networks, each at a tight tolerance (their right-hand sides
+are written apart: each is checked against the closed forms here)."""
+solvers = pytest.mark.parametrize("solver", list(SOLVERS))
 MEASURES = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_twist", "mean_twist"]
 
 
-def test_vanishing_first_stage_with_equal_slopes_is_the_linear_dmf():
+@solvers
+def test_vanishing_first_stage_with_equal_slopes_is_the_linear_dmf(solver):
     """theta1 -> 0 and k2 = k1: the linear DMF with k = k1."""
     lin, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [900.0, 1500.0], MEASURES)
     two, _ = tvaopt.evaluate(dmf_two_stage(), {**NOMINAL, "k2": NOMINAL["k1"], "theta1": 1e-9},
-                             [900.0, 1500.0], MEASURES, solver="ivp", **TIGHT)
+                             [900.0, 1500.0], MEASURES, solver=solver, **SOLVERS[solver])
     for m in MEASURES:
         assert two[m] == pytest.approx(lin[m], rel=1e-8), m
 
 
-def test_vanishing_first_stage_is_the_linear_dmf_with_the_second_slope():
+@solvers
+def test_vanishing_first_stage_is_the_linear_dmf_with_the_second_slope(solver):
     """theta1 -> 0: every twist is in stage 2, so T = k2 theta: the linear DMF with k = k2."""
     k2 = 20000.0
     lin, _ = tvaopt.evaluate(tvaopt.dmf(), {**NOMINAL, "k1": k2}, [900.0, 1500.0], MEASURES)
     two, _ = tvaopt.evaluate(dmf_two_stage(), {**NOMINAL, "k2": k2, "theta1": 1e-9},
-                             [900.0, 1500.0], MEASURES, solver="ivp", **TIGHT)
+                             [900.0, 1500.0], MEASURES, solver=solver, **SOLVERS[solver])
     for m in MEASURES:
         assert two[m] == pytest.approx(lin[m], rel=1e-6), m
 
@@ -43,14 +49,15 @@ def test_vanishing_first_stage_is_the_linear_dmf_with_the_second_slope():
     (600.0, 0.005, 25000.0),   # deep in stage 2
     (100.0, 0.01, 40000.0),    # T < k1 theta1: stage 1 only, T / k1
 ])
-def test_static_twist_under_constant_torque(T, theta1, k2):
+@solvers
+def test_static_twist_under_constant_torque(T, theta1, k2, solver):
     """No oscillating torque: the DMF sits at the analytic angle of its stage."""
     quiet = tvaopt.Scenario(engine=EngineTorque(T, (EngineOrder(3.0, 0.0, 0.0),)),
                             t_start=0.5, t_end=1.0)
     d = {**NOMINAL, "k2": k2, "theta1": theta1}
     v, _ = tvaopt.evaluate(dmf_two_stage(), d, 1000.0, ["mean_twist", "std_twist", "mean_Tf",
                                                         "mean_twist_Tg"], scenario=quiet,
-                           solver="ivp", **TIGHT)
+                           solver=solver, **SOLVERS[solver])
     k1 = NOMINAL["k1"]
     expected = theta1 + (T - k1 * theta1) / k2 if T > k1 * theta1 else T / k1
     assert expected == pytest.approx(two_stage_static_twist(T, k1, k2, theta1), rel=1e-15)
@@ -60,15 +67,18 @@ def test_static_twist_under_constant_torque(T, theta1, k2):
     assert v["mean_twist_Tg"][0, 0] == pytest.approx(T / 1e5, rel=1e-9)  # the load spring
 
 
-def test_static_twist_is_where_the_response_starts():
+@solvers
+def test_static_twist_is_where_the_response_starts(solver):
     d = {**NOMINAL, "k2": 40000.0, "theta1": 0.01}
-    r = tvaopt.simulate(dmf_two_stage(), d, 800.0, solver="ivp", t=[0.0, 1e-4], **TIGHT)
+    r = tvaopt.simulate(dmf_two_stage(), d, 800.0, solver=solver, t=[0.0, 1e-4],
+                        **SOLVERS[solver])
     assert r["twist"][0] == pytest.approx(0.01 + (PAPER_TM - NOMINAL["k1"] * 0.01) / 40000.0,
                                           rel=1e-9)
 
 
 @pytest.mark.parametrize(("speed", "theta1"), [(800.0, 0.03), (1100.0, 0.025)])
-def test_engaging_second_stage_matches_hand_written_piecewise_dmf(speed, theta1):
+@solvers
+def test_engaging_second_stage_matches_hand_written_piecewise_dmf(speed, theta1, solver):
     """Oscillation across the kink (the twist crosses theta1 every cycle)."""
     k2 = 40000.0
     t0, t1 = 0.2, 0.6
@@ -79,8 +89,8 @@ def test_engaging_second_stage_matches_hand_written_piecewise_dmf(speed, theta1)
     ref_tf = run.stats("Tf", t0, t1)
     v, _ = tvaopt.evaluate(dmf_two_stage(), {**NOMINAL, "k2": k2, "theta1": theta1}, speed,
                            ["std_Tg", "ptp_Tg", "std_Tf", "ptp_Tf", "ptp_twist", "mean_twist"],
-                           scenario=tvaopt.Scenario(t_start=t0, t_end=t1), solver="ivp",
-                           **TIGHT)
+                           scenario=tvaopt.Scenario(t_start=t0, t_end=t1), solver=solver,
+                           **SOLVERS[solver])
     assert v["std_Tg"][0, 0] == pytest.approx(ref_tg["std"], rel=1e-7)
     assert v["ptp_Tg"][0, 0] == pytest.approx(ref_tg["ptp"], rel=1e-7)
     assert v["std_Tf"][0, 0] == pytest.approx(ref_tf["std"], rel=1e-7)

@@ -101,7 +101,7 @@ def load_problem(name_or_path: str | os.PathLike[str] | ProblemSpec, **overrides
         ``speeds`` (range problems: a list or ``{start, stop, step}``), ``objectives`` (any
         measure names), ``response`` ("transient" | "steady"), ``t_end``, ``t_start`` [s],
         ``scenario`` (a table of :class:`~tvaopt.scenario.Scenario` fields), ``solver``
-        ("exact" | "ivp" | "steady"), ``solver_options`` (e.g. rtol for ivp),
+        ("exact" | "compiled" | "ivp" | "steady"), ``solver_options`` (e.g. rtol),
         ``elementwise_runner`` (pymoo runner for the ivp path), ``bounds``
         (``{name: (lower, upper)}``), ``constraints`` (list of ``{name, sum | measure, max,
         min, statistic}``, added to the file's), ``parameters`` (fixed model parameters),

@@ -265,8 +265,9 @@ def validate(spec: ProblemSpec, where: str) -> None:
         raise InputError("solver", spec.solver, "one of " + ", ".join(NONLINEAR_SOLVERS)
                          + f" for the nonlinear model {model.name} (the closed-form solvers "
                          "need linear couplings)", where=where)
-    if spec.solver == "ivp" and spec.scenario.response != "transient":
-        raise InputError("response", spec.scenario.response, "'transient' for solver 'ivp' "
+    if spec.solver in NONLINEAR_SOLVERS and spec.scenario.response != "transient":
+        raise InputError("response", spec.scenario.response, "'transient' for solver "
+                         f"'{spec.solver}' "
                          "(for a settled response use t_start > 0, or solver 'steady')",
                          where=where)
     check_window(spec.scenario.t_end, spec.scenario.sample_rate, "t_end",
@@ -388,7 +389,8 @@ def parse(data: Mapping[str, Any], where: str, base: Path | None = None) -> Prob
         speed=None if "speed" not in d else _num(d["speed"], "speed", where),
         speeds=None if "speeds" not in d else parse_speeds(d["speeds"], where),
         quadrature=_str(d.get("quadrature", "trapezoid"), "quadrature", where),
-        solver=_str(d.get("solver", "exact"), "solver", where),
+        solver=_str(d.get("solver", "exact" if model.is_linear else "compiled"), "solver",
+                    where),
         parameters=params, constraints=tuple(constraints), designs=designs,
         robust=None if "robust" not in d else parse_robust(d["robust"], model, len(objectives),
                                                            where),

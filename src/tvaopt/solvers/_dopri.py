@@ -145,7 +145,7 @@ def step(t, t_bound, z, K, znew, h_abs, rtol, atol, max_step, omega, iv, fv, sc,
     u_lo = 2 * (iv[NI] + iv[NPD])  # the element states
     u_hi = u_lo + iv[NST]
     while True:
-        if h_abs < min_step:
+        if not h_abs >= min_step:  # also a NaN step (an overflowed error estimate)
             return TOO_SMALL_STEP, t, h_abs
         t_new = min(t + h_abs, t_bound)
         h = t_new - t

@@ -49,6 +49,7 @@ from tvaopt.solvers._network import encode, signal_codes
 DEFAULT_RTOL = 1e-9
 DEFAULT_ATOL = 1e-11
 DEFAULT_MAX_STEPS = 1_000_000
+MIN_RTOL = 100 * np.finfo(float).eps
 ERROR_POLICIES = ("raise", "nan")
 POINTS_PER_PERIOD = 16
 MESSAGES = {
@@ -125,6 +126,9 @@ def check_compilable(model: Drivetrain) -> None:
 def _check_options(rtol: Any, atol: Any, max_step: Any, max_steps: Any,
                    errors: str = "raise") -> None:
     check_positive(rtol, "rtol")
+    if rtol < MIN_RTOL:
+        raise InputError("rtol", rtol, f"a relative tolerance >= {MIN_RTOL:.3g} (100 machine "
+                         "epsilons: below it the error control cannot be met)")
     check_positive(atol, "atol")
     if isinstance(max_step, bool) or not isinstance(max_step, int | float | np.number) \
             or not max_step > 0:
