@@ -172,7 +172,8 @@ def _speed(value: Any, where: str) -> float:
     return check_speed_value(value, "speed", where=where)
 
 
-SOLVER_OPTIONS = {"ivp": ("method", "rtol", "atol", "max_step")}
+SOLVER_OPTIONS = {"ivp": ("method", "rtol", "atol", "max_step"),
+                  "compiled": ("rtol", "atol", "max_step", "max_steps")}
 """Options a problem passes to its solver (the closed-form solvers take none; the failure
 policy ``errors`` is the problem's own, :mod:`tvaopt.problems.absorber`)."""
 
@@ -190,7 +191,15 @@ def _solver_options(options: Any, solver: str, where: str) -> dict[str, Any]:
     if extra:
         raise InputError(f"solver_options.{extra[0]}", opts[extra[0]],
                          f"an option of solver {solver!r}: " + (", ".join(allowed) or "none "
-                         "(only solver 'ivp' takes options)"), where=where)
+                         "(only solvers 'ivp' and 'compiled' take options)"), where=where)
+    if solver == "compiled":
+        from tvaopt.solvers import compiled as c
+        try:
+            c.check_options(opts.get("rtol", c.DEFAULT_RTOL), opts.get("atol", c.DEFAULT_ATOL),
+                          opts.get("max_step", np.inf), opts.get("max_steps", c.DEFAULT_MAX_STEPS))
+        except InputError as exc:
+            raise InputError(f"solver_options.{exc.field}", exc.value, exc.allowed,
+                             where=where) from None
     if solver == "ivp":
         from tvaopt.solvers.ivp import METHODS
         if "method" in opts and opts["method"] not in METHODS:

@@ -123,8 +123,9 @@ def check_compilable(model: Drivetrain) -> None:
                              where=f"model {model.name}")
 
 
-def _check_options(rtol: Any, atol: Any, max_step: Any, max_steps: Any,
-                   errors: str = "raise") -> None:
+def check_options(rtol: Any, atol: Any, max_step: Any, max_steps: Any,
+                  errors: str = "raise") -> None:
+    """Raise :class:`InputError` for an option the solver cannot use."""
     check_positive(rtol, "rtol")
     if rtol < MIN_RTOL:
         raise InputError("rtol", rtol, f"a relative tolerance >= {MIN_RTOL:.3g} (100 machine "
@@ -196,7 +197,7 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
     errors : {"raise", "nan"}
         Policy for a failed row.
     """
-    _check_options(rtol, atol, max_step, max_steps, errors)
+    check_options(rtol, atol, max_step, max_steps, errors)
     p, iv, fv, sc = _prepared(model, params, scenario, signals)
     B, S, K = next(iter(p.values())).shape[0], omega.size, len(signals)
     dt = _grid_steps(model, p, omega, scenario) if extrema else np.ones(B * S)
@@ -228,7 +229,7 @@ def time_series(model: Drivetrain, params: Mapping[str, Any], omega: float,
                 ) -> tuple[np.ndarray, np.ndarray]:
     """States (2n, N) relative to the steady rotation and ``signals`` (K, N) at times ``t``
     (one design, one speed)."""
-    _check_options(rtol, atol, max_step, max_steps)
+    check_options(rtol, atol, max_step, max_steps)
     _, iv, fv, sc = _prepared(model, params, scenario, signals)
     n = len(model.dof_names)
     t = np.ascontiguousarray(t, dtype=float)

@@ -9,12 +9,16 @@ A design is given as
 * ``{from = "dmf_range_pareto", best = "std_Tg", speed = 800, seed = 1, label = "..."}``: the
   design of an earlier ``pareto`` study's front that minimises an objective (``speed`` for
   prescribed-speed fronts; ``seed`` optional: the best over the seeds).
+
+Any of them may add ``set = {T_fr = 15.0, ...}``: values of variables that the design lacks
+or that replace its own, e.g. the linear DMF's optimum (k1, c1, Jp, Js) re-scored in the
+arc-spring DMF with given friction, stages and stops (``problem = "dmf_arc_spring_range"``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +45,8 @@ REF_SCHEMA = (
     Key("speed", "number > 0 [rpm]", Computed("each speed's own front"),
         "the front of that speed (prescribed-speed studies)"),
     Key("seed", "integer >= 0", Computed("the best over the seeds"), "the front of that seed"),
+    Key("set", "table {variable = value}", Computed("nothing set"),
+        "values of variables the design lacks or that replace its own [their units]"),
 )
 """Keys of a design reference table."""
 REF_KEYS = names(REF_SCHEMA)
@@ -58,6 +64,7 @@ class DesignRef:
     best: str | None = None
     speed: float | None = None
     seed: int | None = None
+    set_values: Mapping[str, float] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
@@ -72,6 +79,8 @@ class DesignRef:
                 d[k] = getattr(self, k)
         if self.values is not None:
             d["values"] = dict(self.values)
+        if self.set_values is not None:
+            d["set_values"] = dict(self.set_values)
         return d
 
 
@@ -107,6 +116,11 @@ def parse_ref(value: Any, where: str, key: str) -> DesignRef:
         ref = DesignRef(label=label or f"{study} min {best}", problem=problem,
                         from_study=study, best=best,
                         speed=None if speed is None else float(speed), seed=seed)
+    if ck.has("set"):
+        extra = ck.table("set")
+        for k, v in extra.items():
+            check_number(v, f"{key}.set.{k}", where=where)
+        ref = replace(ref, set_values={k: float(v) for k, v in extra.items()})
     ck.finish(REF_KEYS)
     return ref
 
@@ -128,17 +142,22 @@ def check_design_values(values: Mapping[str, float], var_names: list[str], field
 
 def check_named(ref: DesignRef, default_problem: str, where: str, key: str) -> None:
     """Check a named design exists, or explicit values fit, before anything runs."""
-    if ref.design is None and ref.values is None:
-        return
     name = ref.problem or default_problem
     p = load_any_speed(name)
+    for k in ref.set_values or {}:
+        if k not in p.var_names:
+            raise InputError(f"{key}.set", k, "design variables of the problem "
+                             f"{p.name}: " + ", ".join(p.var_names), where=where)
+    if ref.design is None and ref.values is None:
+        return
     if ref.design is not None and ref.design not in p.named_designs:
         raise InputError(key, ref.design, "a named design of problem "
                          f"{p.name}: " + ", ".join(p.named_designs), where=where)
     if ref.values is not None:
-        check_design_values(ref.values, p.var_names, f"{key}.values", where)
+        values = {**ref.values, **(ref.set_values or {})}
+        check_design_values(values, p.var_names, f"{key}.values", where)
         try:  # a physical design: stiffness and damping >= 0, inertias > 0
-            p.model.resolve(p.decode(p.design_vector(ref.values)[None]))
+            p.model.resolve(p.decode(p.design_vector(values)[None]))
         except InputError as exc:
             raise InputError(f"{key}.values.{exc.field}", exc.value, exc.allowed,
                              where=where) from None
@@ -158,6 +177,8 @@ def design_references(refs: list[DesignRef], key: str, *, speeds: tuple[float, .
         named = var_names
         if named is None and r.problem is not None:
             named = tuple(load_any_speed(r.problem).var_names)
+        if named is not None and r.set_values:  # the front gives the others
+            named = tuple(v for v in named if v not in r.set_values)
         out.append(Reference(f"{key}[{i}].from" if key != "design" else "design.from",
                              r.from_study, best=r.best,
                              speeds=(r.speed,) if r.speed is not None else speeds,
@@ -179,10 +200,17 @@ def load_any_speed(problem: str, options: Mapping[str, Any] | None = None) -> An
 
 
 def resolve(ref: DesignRef, default_problem: str, out_dir: Path) -> tuple[str, dict[str, float]]:
-    """The problem name and the variable values of a design reference.
+    """The problem name and the variable values of a design reference (with its ``set``
+    values).
 
     ``from`` references read the earlier study's outputs under ``out_dir``.
     """
+    problem, values = _resolve(ref, default_problem, out_dir)
+    return problem, {**values, **(ref.set_values or {})}
+
+
+def _resolve(ref: DesignRef, default_problem: str, out_dir: Path
+             ) -> tuple[str, dict[str, float]]:
     problem = ref.problem or default_problem
     if ref.values is not None:
         return problem, dict(ref.values)
