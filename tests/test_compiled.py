@@ -166,3 +166,26 @@ def test_nonlinear_problems_default_to_the_compiled_solver_and_one_call(monkeypa
     assert p.spec.solver == "compiled" and not p.elementwise
     p.evaluate(np.random.default_rng(0).uniform(p.xl, p.xu, (12, p.n_var)))
     assert calls == [12]
+
+
+def _nominal_arc_spring(_: int) -> float:
+    p = tvaopt.load_problem("dmf_arc_spring", speed=800)
+    return float(p.evaluate(p.design_vector("nominal")[None])[0, 0])
+
+
+def test_workers_forked_after_the_parent_ran_the_kernels_and_threads_take_turns():
+    """A study run validates (runs the kernels) in the parent, then forks its workers: with
+    GNU OpenMP as numba's threading layer the workers were killed. Python threads calling
+    the kernels at once must not crash the process either (the workqueue layer)."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    from tvaopt.studies.executors import worker_init
+    here = _nominal_arc_spring(0)
+    ctx = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(2, mp_context=ctx, initializer=worker_init,
+                             initargs=(os.getpid(), 1)) as ex:
+        assert list(ex.map(_nominal_arc_spring, range(2))) == [here, here]
+    with ThreadPoolExecutor(2) as ex:
+        assert list(ex.map(_nominal_arc_spring, range(4))) == [here] * 4

@@ -17,6 +17,14 @@ collapse, a non-finite state, more than ``max_steps`` steps) raises
 the returned mask. Python-only couplings (:attr:`~tvaopt.model.couplings.Coupling.
 python_only`) cannot be compiled: use solver ``ivp``.
 
+Threads: the rows of a batch run on numba's threads (``numba.set_num_threads``; a local
+worker process of a study run takes its share of the cores). The threading layer is a
+fork-safe one (numba's ``"forksafe"`` selection: TBB if installed, else the built-in
+workqueue) unless ``NUMBA_THREADING_LAYER`` chooses: GNU OpenMP, numba's default where
+present, kills a worker process forked after the parent ran a parallel kernel. The workqueue
+layer is not thread-safe, so calls into the kernels from several Python threads take turns
+(a lock); each batch uses every numba thread anyway.
+
 Compilation: the kernels are cached on disk by numba (first call in a fresh environment
 about a minute, later processes load them in about a second). The cache key covers every
 source file whose code the kernels inline (the kind table's torque functions, the pendulum
@@ -27,11 +35,13 @@ from __future__ import annotations
 
 import hashlib
 import inspect
+import threading
 from collections.abc import Mapping
 from functools import cache
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -50,6 +60,9 @@ DEFAULT_RTOL = 1e-9
 DEFAULT_ATOL = 1e-11
 DEFAULT_MAX_STEPS = 1_000_000
 MIN_RTOL = 100 * np.finfo(float).eps
+if numba.config.THREADING_LAYER == "default":  # not chosen by the user: fork-safe
+    numba.config.THREADING_LAYER = "forksafe"
+_KERNEL_LOCK = threading.Lock()
 ERROR_POLICIES = ("raise", "nan")
 POINTS_PER_PERIOD = 16
 MESSAGES = {
@@ -202,10 +215,11 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
     B, S, K = next(iter(p.values())).shape[0], omega.size, len(signals)
     dt = _grid_steps(model, p, omega, scenario) if extrema else np.ones(B * S)
     batch, _ = kernels()
-    mean, std, vmax, vmin, status = batch(
-        np.ascontiguousarray(omega, dtype=float), iv, fv, sc, K, scenario.t_start,
-        scenario.t_end, dt, bool(extrema), float(rtol), float(atol), float(max_step),
-        int(max_steps))
+    with _KERNEL_LOCK:
+        mean, std, vmax, vmin, status = batch(
+            np.ascontiguousarray(omega, dtype=float), iv, fv, sc, K, scenario.t_start,
+            scenario.t_end, dt, bool(extrema), float(rtol), float(atol), float(max_step),
+            int(max_steps))
     failed = status != _dopri.OK
     if failed.any() and errors == "raise":
         r = int(np.flatnonzero(failed)[0])

@@ -43,9 +43,10 @@ def _watch_parent(ppid: int, run: int) -> None:
     os._exit(1)
 
 
-def worker_init(run: int) -> None:
+def worker_init(run: int, threads: int | None = None) -> None:
     """Initializer of every local worker process (and of the progress queue's manager): ignore
-    Ctrl-C, and die with the run's process ``run``.
+    Ctrl-C, die with the run's process ``run``, and use ``threads`` numba threads (the
+    compiled solver's batches; the workers share the cores instead of each taking all).
 
     The kernel kills the worker when its parent dies (``PR_SET_PDEATHSIG``): the run itself,
     or with the ``forkserver`` start method the fork server, which exits with the run.
@@ -62,6 +63,9 @@ def worker_init(run: int) -> None:
         os._exit(1)
     if not armed:
         threading.Thread(target=_watch_parent, args=(ppid, run), daemon=True).start()
+    if threads is not None:
+        import numba
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
 
 
 def _call(task: Task) -> Any:
@@ -126,8 +130,9 @@ class ProcessExecutor:
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
+            share = max(1, (os.cpu_count() or 1) // self.workers)
             self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_init,
-                                             initargs=(os.getpid(),))
+                                             initargs=(os.getpid(), share))
         return self._pool
 
     def submit(self, task: Task) -> Any:
