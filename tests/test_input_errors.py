@@ -51,7 +51,7 @@ def test_unknown_signal_and_measure_and_solver():
         evaluate(dmf(), NOMINAL, 1000, ["std_Tq"])
     with pytest.raises(InputError, match=r"measure = 'std_Tf0'"):
         evaluate(dmf(), NOMINAL, 1000, ["std_Tf0"])
-    with pytest.raises(InputError, match=r"solver = 'rk4'.*exact, ivp, steady"):
+    with pytest.raises(InputError, match=r"solver = 'rk4'.*exact, compiled, ivp, steady"):
         evaluate(dmf(), NOMINAL, 1000, ["std_Tg"], solver="rk4")
     with pytest.raises(InputError, match=r"signal = 'Tx'"):
         simulate(dmf(), NOMINAL, 1000, signals=["Tx"])

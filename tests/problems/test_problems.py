@@ -147,7 +147,8 @@ def test_ivp_solver_is_elementwise_and_agrees_with_exact():
 
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"name_or_path": "dmff"},
-     r"problem = 'dmff'.*dmf, dmf_cpva, dmf_cpva_range, dmf_range, dmf_tmd, dmf_tmd_range"),
+     r"problem = 'dmff'.*dmf, dmf_arc_spring, dmf_arc_spring_range, dmf_cpva, dmf_cpva_range, "
+     r"dmf_range, dmf_tmd, dmf_tmd_range"),
     ({"name_or_path": "nope.toml"}, r"problem file = 'nope.toml'"),
     ({"name_or_path": "dmf"}, r"speed = None.*prescribed-speed problem 'dmf'"),
     ({"name_or_path": "dmf", "speed": -5}, r"speed = -5"),
@@ -224,17 +225,19 @@ def test_failed_rows_never_reach_a_pareto_file(tmp_path):
     assert len(front) == 1 and front.F[0, 0] == 40.0
 
 
-def test_nonlinear_problem_file_runs_through_ivp():
-    p = load_problem("dmf_two_stage", speed=900,
-                     solver_options={"method": "DOP853", "rtol": 1e-10, "atol": 1e-12})
-    assert p.elementwise and p.spec.solver == "ivp"
+@pytest.mark.parametrize(("solver", "options"), [
+    ("ivp", {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}),
+    ("compiled", {"rtol": 1e-10, "atol": 1e-12})])
+def test_nonlinear_problem_file_runs_through_both_integrators(solver, options):
+    p = load_problem("dmf_two_stage", speed=900, solver=solver, solver_options=options)
+    assert p.elementwise == (solver == "ivp") and p.spec.solver == solver
     X = np.array([p.design_vector("nominal_linear"), p.design_vector("nominal_two_stage")])
     F = p.evaluate(X, return_as_dictionary=True)["F"]
     lin = load_problem("dmf", speed=900)
     ref = lin.evaluate(lin.design_vector("nominal")[None], return_as_dictionary=True)["F"][0]
     np.testing.assert_allclose(F[0], ref, rtol=1e-7)  # second stage never engaged
     assert not np.allclose(F[1], ref, rtol=1e-3)  # engaged: a different response
-    with pytest.raises(InputError, match="ivp for the nonlinear model dmf_two_stage"):
+    with pytest.raises(InputError, match="compiled, ivp for the nonlinear model dmf_two_stage"):
         load_problem("dmf_two_stage", speed=900, solver="exact")
 
 

@@ -130,9 +130,10 @@ class ProcessExecutor:
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            share = max(1, (os.cpu_count() or 1) // self.workers)
+            # every worker keeps all of numba's threads: a lone long study (one task) then
+            # still uses every core; several at once oversubscribe mildly (threads block)
             self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_init,
-                                             initargs=(os.getpid(), share))
+                                             initargs=(os.getpid(),))
         return self._pool
 
     def submit(self, task: Task) -> Any:

@@ -138,11 +138,12 @@ def check_responds(p: AbsorberProblem, designs: list[tuple[str, Any]], speeds_rp
                    opts: dict[str, Any] | None = None) -> None:
     """Each design ``(label, values)`` of ``p`` must have a response at every speed [rpm]:
     evaluated now (one batch, the std of the first objective's signal) with the problem's
-    closed-form solver, so a design without one (no static equilibrium, an undamped
-    resonance, a defective eigenbasis, an eigenvalue spread the closed form cannot resolve:
-    e.g. ``parameters = {kv = 0}``) is a config error here, not a failure after the study
-    computed. With solver ``ivp`` nothing is evaluated (too slow for validation): such a
-    failure is a numerical failure of the run.
+    solver (closed-form or ``compiled``), so a design without one (no static equilibrium, an
+    undamped resonance, a defective eigenbasis, an eigenvalue spread the closed form cannot
+    resolve, e.g. ``parameters = {kv = 0}``; a step-size collapse of the compiled
+    integrator) is a config error here, not a failure after the study computed. With solver
+    ``ivp`` nothing is evaluated (too slow for validation): such a failure is a numerical
+    failure of the run.
 
     With ``problem`` (a pareto study's nominal design) the error names the problem and its
     options, which are then the cause; otherwise the design ``label``."""
@@ -157,8 +158,8 @@ def check_responds(p: AbsorberProblem, designs: list[tuple[str, Any]], speeds_rp
         return
     label = designs[int(np.flatnonzero(~ok)[0])][0]
     why = (f"{p.spec.solver} solver: no trusted response: no static equilibrium, an undamped "
-           "resonance, a defective eigenbasis, or eigenvalues spread too far for the closed "
-           "form; solver 'ivp' integrates any design")
+           "resonance, a defective eigenbasis, eigenvalues spread too far for the closed "
+           "form, or a failed integration")
     if problem is not None:
         opts = opts or {}
         field, value = (("problem_options.parameters", opts["parameters"]) if "parameters"
