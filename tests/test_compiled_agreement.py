@@ -5,7 +5,8 @@ equations, ``_rhs`` is the ivp solver's Python one; each is checked against clos
 ``test_oracles_two_stage``, ``test_friction`` and ``test_cpva``), so agreement here checks
 the compiled integrator, its quadrature states and its extremum search on every nonlinear
 problem. Issue 10's target: 1e-6 relative on std and ptp of Tg, Tf and the twist, 20 random
-designs of each nonlinear problem at 3 speeds (slow); the fast suite takes 2 of them.
+designs of each nonlinear problem at 3 speeds (slow; for ``dmf_cpva`` also the pendulum
+angle, issue 11: 10 designs); the fast suite takes 2 of them.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ PROBLEMS = ("dmf_two_stage", "dmf_arc_spring", "dmf_cpva")
 integrating solvers take)."""
 SPEEDS = (800.0, 1100.0, 1800.0)
 MEASURES = [f"{s}_{g}" for g in ("Tg", "Tf", "twist") for s in ("std", "ptp")]
+EXTRA = {"dmf_cpva": ["std_phi_cpva", "ptp_phi_cpva"]}
+"""Measures of a problem's own signals (the pendulums' angle [rad])."""
 REFERENCE = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
 
 
@@ -30,14 +33,15 @@ def largest_error(problem: str, n: int, seed: int) -> tuple[float, dict[str, flo
     p = tvaopt.load_problem(problem, speed=SPEEDS[0])
     X = np.random.default_rng(seed).uniform(p.xl, p.xu, (n, p.n_var))
     params = p.decode(X)
-    comp, ok = evaluate(p.model, params, SPEEDS, MEASURES, scenario=p.spec.scenario,
+    measures = MEASURES + EXTRA.get(problem, [])
+    comp, ok = evaluate(p.model, params, SPEEDS, measures, scenario=p.spec.scenario,
                         solver="compiled")
     assert ok.all()
-    worst = dict.fromkeys(MEASURES, 0.0)
+    worst = dict.fromkeys(measures, 0.0)
     for b in range(n):
         ref, _ = evaluate(p.model, {k: v[b:b + 1] for k, v in params.items()}, SPEEDS,
-                          MEASURES, scenario=p.spec.scenario, solver="ivp", **REFERENCE)
-        for m in MEASURES:
+                          measures, scenario=p.spec.scenario, solver="ivp", **REFERENCE)
+        for m in measures:
             worst[m] = max(worst[m], float(np.max(np.abs(comp[m][b] / ref[m][0] - 1))))
     return max(worst.values()), worst
 
