@@ -138,6 +138,17 @@ class LinearSystem:
         """Number of degrees of freedom ``n`` (inertias, then pendulums)."""
         return self.M.shape[1]
 
+    def state_matrix(self) -> np.ndarray:
+        r"""First-order system matrix (B, 2n, 2n) of :math:`\dot z = A z + \dots`,
+        :math:`z = (x, \dot x)`: :math:`A = [[0, I], [-M^{-1}K, -M^{-1}C]]` (Eq. 2)."""
+        n = self.dof
+        Minv = np.linalg.inv(self.M)
+        A = np.zeros((self.batch, 2 * n, 2 * n))
+        A[:, :n, n:] = np.eye(n)
+        A[:, n:, :n] = -Minv @ self.K
+        A[:, n:, n:] = -Minv @ self.C
+        return A
+
     def signal_rows(self, names: list[str] | tuple[str, ...]) -> list[int]:
         """Row indices of the named signals."""
         rows = []

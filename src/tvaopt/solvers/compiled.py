@@ -160,13 +160,7 @@ def _grid_steps(model: Drivetrain, p: Mapping[str, np.ndarray], omega: np.ndarra
     lin = model.linearised()
     names = lin.parameter_names
     sys_ = lin.assemble({k: p[k] for k in names}, omega if lin.speed_dependent else None)
-    n = sys_.dof
-    Minv = np.linalg.inv(sys_.M)
-    A = np.zeros((sys_.batch, 2 * n, 2 * n))
-    A[:, :n, n:] = np.eye(n)
-    A[:, n:, :n] = -Minv @ sys_.K
-    A[:, n:, n:] = -Minv @ sys_.C
-    rate = np.max(np.abs(np.linalg.eigvals(A)), axis=1)
+    rate = np.max(np.abs(np.linalg.eigvals(sys_.state_matrix())), axis=1)
     B, S = next(iter(p.values())).shape[0], omega.size
     rate = rate.reshape(B, S) if lin.speed_dependent else np.repeat(rate[:, None], S, 1)
     orders = [o.order for o in scenario.engine.orders]

@@ -96,11 +96,7 @@ def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     :data:`MAX_EIGVEC_CONDITION` or more is invalid; its basis is replaced by the identity.
     """
     n = system.dof
-    Minv = np.linalg.inv(system.M)
-    A = np.zeros((system.batch, 2 * n, 2 * n))
-    A[:, :n, n:] = np.eye(n)
-    A[:, n:, :n] = -Minv @ system.K
-    A[:, n:, n:] = -Minv @ system.C
+    A = system.state_matrix()
     finite = np.all(np.isfinite(A), axis=(1, 2))  # overflowed far outside any bounds
     lam, V = np.linalg.eig(np.where(finite[:, None, None], A, np.eye(2 * n)))
     Vinv = _inverse(V)
