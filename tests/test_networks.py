@@ -148,13 +148,16 @@ def test_truck_driveline_matrices_and_modes_by_hand():
     assert 2.0 < modes.undamped_hz[0, 1] < 8.0  # the driveline shuffle of a heavy truck
 
 
-def test_truck_driveline_exact_equals_ivp():
+@pytest.mark.parametrize(("solver", "options"), [
+    ("ivp", TIGHT), ("compiled", {"rtol": 1e-10, "atol": 1e-12})])
+def test_truck_driveline_exact_equals_the_integrators(solver, options):
+    """Gear stages and the road load through each integrator's own equations of motion."""
     X = tvaopt.load_problem("truck_driveline", speed=800).design_vector("nominal")[None]
-    ms = ["std_Tg", "ptp_Tg", "std_T_axle", "ptp_T_gear_in"]
+    ms = ["std_Tg", "ptp_Tg", "std_T_axle", "ptp_T_gear_in", "mean_T_axle", "std_T_tyre"]
     for speed in (800.0, 1300.0, 1900.0):
         ex = tvaopt.load_problem("truck_driveline", speed=speed).measure(X, ms)
-        iv = tvaopt.load_problem("truck_driveline", speed=speed, solver="ivp",
-                                 solver_options=TIGHT).measure(X, ms)
+        iv = tvaopt.load_problem("truck_driveline", speed=speed, solver=solver,
+                                 solver_options=options).measure(X, ms)
         np.testing.assert_allclose(ex, iv, rtol=1e-6)
 
 
