@@ -12,7 +12,7 @@ import pytest
 import tvaopt
 from helpers import TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
 from tvaopt.errors import InputError
-from tvaopt.problems.robust import monte_carlo
+from tvaopt.problems.robust import monte_carlo, parse_robust
 from tvaopt.sensitivity import mdr
 from tvaopt.sensitivity.problem import parse_problem
 
@@ -167,3 +167,24 @@ def test_constraint_statistic_needs_a_robust_problem():
         {"name": "twist", "measure": "peak_twist", "max": 0.1, "statistic": "q95"}])
     out = p.evaluate(p.design_vector("nominal")[None], return_as_dictionary=True)
     assert out["G"].shape == (1, 1) and out["G"][0, 0] < 0
+
+
+def test_absolute_and_relative_scatter_by_hand():
+    """``abs``: value + u, u ~ N(0, 2000); ``rel``: value u, u ~ N(1, 0.05). Three Gauss-Hermite
+    nodes of N(mu, sd) are mu and mu +- sd sqrt(3)."""
+    robust = parse_robust({"nodes": 3, "objectives": ["mean", "mean"],
+                           "scatter": {"kv": {"dist": "normal", "abs": 2000.0},
+                                       "k1": "5%"}}, tvaopt.dmf(), 2, "test")
+    design = {"k1": np.array([12732.0]), "c1": np.array([30.0]), "Jp": np.array([1.8]),
+              "Js": np.array([0.9]), "kv": np.array([1e5]), "cv": np.array([0.1])}
+    rows = robust.expand(design)
+    s3 = np.sqrt(3.0)
+    np.testing.assert_allclose(np.unique(rows["kv"].round(6)),
+                               [1e5 - 2000 * s3, 1e5, 1e5 + 2000 * s3], rtol=1e-9)
+    np.testing.assert_allclose(np.unique(rows["k1"].round(6)),
+                               [12732 * (1 - 0.05 * s3), 12732.0, 12732 * (1 + 0.05 * s3)],
+                               rtol=1e-9)
+    draws = monte_carlo(robust, design, 20000, seed=0)
+    assert draws["kv"].mean() == pytest.approx(1e5, abs=50.0)
+    assert draws["kv"].std() == pytest.approx(2000.0, rel=0.03)
+    assert draws["k1"].std() == pytest.approx(0.05 * 12732, rel=0.03)
