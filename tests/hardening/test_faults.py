@@ -40,6 +40,15 @@ def _children(pid: int) -> set[int]:
     return out
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process [s] (Linux /proc; 0 once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _running(pid: int) -> bool:
     """Alive and not a zombie (a killed orphan waits in state Z until init reaps it)."""
     try:
@@ -98,14 +107,18 @@ def test_sigkill_during_the_write_phase(tmp_path):
 @pytest.mark.slow
 @pytest.mark.skipif(not LINUX, reason="reads /proc to find the worker processes")
 def test_ctrl_c_prints_one_line_and_stops_the_workers(tmp_path):
-    _, out, proc = _start(tmp_path, n_gen=2000)
+    # far more generations than can finish: the run is interrupted while both workers are
+    # inside an optimisation, however loaded the machine is (a fixed sleep was not enough
+    # on a machine running other jobs: the run could end first)
+    _, out, proc = _start(tmp_path, n_gen=1_000_000)
     try:
-        end = time.monotonic() + 60
+        end = time.monotonic() + 120
         workers: set[int] = set()
-        while time.monotonic() < end and len(workers) < 2:
+        while time.monotonic() < end and proc.poll() is None and not (
+                len(workers) >= 2 and sum(_cpu_seconds(w) > 0.5 for w in workers) >= 2):
             workers |= _children(proc.pid)
             time.sleep(0.05)
-        time.sleep(1.0)  # both workers inside an optimisation
+        assert proc.poll() is None, "the run ended before it could be interrupted"
         os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the whole process group
         _, stderr = proc.communicate(timeout=60)
     finally:
