@@ -66,7 +66,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="fixed model parameters, e.g. kv=6e4,cv=0.2 [their SI units]")
     e.add_argument("--measures", default=None,
                    help="comma-separated measure names (default: the problem's objectives)")
-    e.add_argument("--solver", default=None, choices=("exact", "ivp", "steady"))
+    e.add_argument("--solver", default=None, choices=("exact", "compiled", "ivp", "steady"))
     e.add_argument("--json", action="store_true", help="print JSON")
     sub.add_parser("list", help="problems (and where each comes from), models, algorithms, "
                    "measures and study kinds")

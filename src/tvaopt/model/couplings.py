@@ -15,7 +15,8 @@ the TMD, Eq. 22 for the load; :math:`n = 1` without a gear stage). The twist and
 The elements :math:`T_e` are nonlinear parts of kinds listed in :mod:`tvaopt.model.kinds`
 (two-stage spring, friction, stops). A coupling with no element is linear, which the exact,
 steady and modal solvers need. A Python-only coupling may instead subclass :class:`Coupling`,
-set ``linear = False`` and override :meth:`Coupling.torque`; only the ``ivp`` solver runs it.
+set ``linear = False`` and override :meth:`Coupling.torque`; only the ``ivp`` solver runs it
+(``compiled`` runs the couplings made of the kind table's elements).
 """
 
 from __future__ import annotations

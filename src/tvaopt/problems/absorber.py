@@ -1,8 +1,9 @@
 """The pymoo adapter: an absorber design problem as a :class:`pymoo.core.problem.Problem`.
 
 decode X -> model parameters -> solver -> measures -> ``out["F"]``, ``out["G"]``. With the
-``exact`` (or ``steady``) solver the whole population is one vectorised call; with ``ivp``
-the problem is elementwise, so pymoo's ``elementwise_runner`` (e.g.
+``exact`` (or ``steady``) solver the whole population is one vectorised call, with
+``compiled`` one compiled call (rows over numba's threads); with ``ivp`` the problem is
+elementwise, so pymoo's ``elementwise_runner`` (e.g.
 ``StarmapParallelization``) spreads it over processes.
 
 Failure policy

@@ -144,7 +144,8 @@ def evaluate(model: Drivetrain, params: Mapping[str, Any], speeds_rpm: Any,
                     f"{solver} solver: design {bad} has no accurate closed-form response (no "
                     "static equilibrium, an undamped resonance, damping at critical so that "
                     "the eigenbasis is defective, or eigenvalues so spread that the closed form "
-                    "would be off by more than 1e-9); use solver 'ivp' or errors='nan'")
+                    "would be off by more than 1e-9); use solver 'compiled' or 'ivp', or "
+                    "errors='nan'")
             for v in stats.values():
                 v[~ok] = np.nan
     values = {}

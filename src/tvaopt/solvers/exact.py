@@ -225,6 +225,6 @@ def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.nd
     sig, _ = transient_expsum(system, w, scenario, Outputs.signals(system, rows))
     if not ok[0]:
         raise SimulationError("exact solver: the eigenbasis of this design is defective "
-                              "(damping at critical); use solver 'ivp'")
+                              "(damping at critical); use solver 'compiled' or 'ivp'")
     t = np.asarray(t, dtype=float)
     return states.on_grid(t)[0], sig.on_grid(t)[0]

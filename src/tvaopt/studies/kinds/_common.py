@@ -26,7 +26,7 @@ PROBLEM_OPTIONS = (
         "start-up from static equilibrium, or the periodic steady state"),
     Key("t_end", "number > 0 [s]", Computed("the problem file's"), "end of the window"),
     Key("t_start", "number >= 0 [s]", Computed("the problem file's"), "start of the window"),
-    Key("solver", "\"exact\" | \"ivp\" | \"steady\"", Computed("the problem file's"),
+    Key("solver", "\"exact\" | \"compiled\" | \"ivp\" | \"steady\"", Computed("the problem file's"),
         "the solver"),
     Key("bounds", "table {variable = [lower, upper]}", Computed("the problem file's"),
         "bounds of design variables [their units]"),
