@@ -123,7 +123,8 @@ def test_ctrl_c_prints_one_line_and_stops_the_workers(tmp_path):
         _, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
-            proc.kill()
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()  # reap it and close its pipes (no leak into later tests)
     assert proc.returncode == 130
     assert stderr.strip().splitlines() == [
         "tvaopt: interrupted; finished studies are kept, re-run to complete"], stderr

@@ -155,7 +155,9 @@ class ProcessExecutor:
         if not report:
             futures = [self._pool.submit(_call, t) for t in tasks]
             for t, f in zip(tasks, futures, strict=True):
-                f.result()
+                while not f.done():  # timed waits: a Ctrl-C that another thread received
+                    self.wait_any([f])  # is handled within a second (an untimed wait
+                f.result()  # only returned when the task ended, possibly never)
                 on_done(t)
             return [f.result() for f in futures]
         if self._manager is None:
