@@ -172,3 +172,34 @@ def test_bad_pendulums(change, match):
            "pendulums": [pend]}
     with pytest.raises(InputError, match=match):
         from_dict(net)
+
+
+def test_rotating_inertia_by_hand():
+    """Jp + Js + the pendulums' mass at their vertex radius R0 = r (1 + n^2)."""
+    p = tvaopt.load_problem("dmf_cpva", speed=1000)
+    d = p.decode(p.design_vector("nominal")[None])
+    q = p.model.resolve(d)
+    R0 = q["r_p"] * (1 + q["n_p"] ** 2)
+    expected = q["Jp"] + q["Js"] + q["N_p"] * q["m_p"] * R0**2
+    assert q["N_p"] * q["m_p"] * R0**2 > 0.01  # the pendulums' share is not negligible
+    np.testing.assert_allclose(p.model.rotating_inertia(d), expected, rtol=1e-14)
+
+
+def test_two_pendulum_sets_through_both_integrators():
+    """Two sets of different mass, radius, order and path on one host: each integrator's
+    own equations (the compiled right-hand side indexes every set's values)."""
+    net = {"name": "two_sets", "engine": "h", "inertias": [{"name": "h", "J": 0.3}],
+           "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 3.0e4, "c": 8.0}],
+           "pendulums": [
+               {"name": "a", "on": "h", "mass": 0.4, "order": 3.0, "r": 0.02, "c": 0.002,
+                "count": 2, "path": "circular"},
+               {"name": "b", "on": "h", "mass": 0.15, "order": 2.2, "r": 0.035, "c": 0.01,
+                "count": 3, "path": "epicycloidal"}]}
+    model = from_dict(net)
+    ms = ["std_Tg", "ptp_Tg", "std_phi_a", "ptp_phi_a", "std_phi_b", "ptp_phi_b"]
+    speeds = [800.0, 1500.0]
+    iv, _ = tvaopt.evaluate(model, {}, speeds, ms, solver="ivp", **TIGHT)
+    co, _ = tvaopt.evaluate(model, {}, speeds, ms, solver="compiled", rtol=1e-11, atol=1e-13)
+    assert np.min(iv["ptp_phi_b"]) > 0.01  # the second set swings
+    for m in ms:
+        np.testing.assert_allclose(co[m], iv[m], rtol=1e-6, err_msg=m)

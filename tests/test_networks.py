@@ -302,3 +302,15 @@ def test_road_load_and_drive_together_are_rejected():
            "road_load": {"on": "a", "c": 10.0}}
     with pytest.raises(InputError, match="either a coupling to the drive or a road load"):
         from_dict(net)
+
+
+def test_truck_rotating_inertia_by_hand():
+    """Sum of J s^2 with the speed factors of the gear stages: 1 to the gearbox input,
+    1/1.6 behind the gear, 1/(1.6 3.4) behind the final drive (the file's numbers)."""
+    p = tvaopt.load_problem("truck_driveline", speed=1000)
+    d = p.decode(p.design_vector("nominal")[None])
+    q = p.model.resolve(d)
+    g, a = 1.6, 1.6 * 3.4
+    expected = (q["Jp"] + q["Js"] + 0.2 + (0.1 + 0.12 + 0.05) / g**2
+                + (1.2 + 90.0 + 10000.0) / a**2)
+    np.testing.assert_allclose(p.model.rotating_inertia(d), expected, rtol=1e-14)

@@ -7,8 +7,11 @@ import pytest
 
 import tvaopt
 from tvaopt.model import EngineOrder, EngineTorque, LoadDrive
+from tvaopt.problems.robust import parse_robust
 
 NOMINAL = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
+ROBUST = parse_robust({"scatter": {"k1": "5%"}, "objectives": ["mean", "mean"]}, tvaopt.dmf(),
+                      2, "test")
 
 
 @pytest.mark.parametrize(("obj", "field"), [
@@ -17,6 +20,8 @@ NOMINAL = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
     (tvaopt.dmf().assemble(NOMINAL), "K"), (tvaopt.modal_analysis(tvaopt.dmf(), NOMINAL),
                                             "undamped_hz"),
     (tvaopt.simulate(tvaopt.dmf(), NOMINAL, 900.0, t=[0.0, 0.1]), "x"),
+    (ROBUST, "nodes"), (ROBUST.scatter[0], "rel"),
+    (tvaopt.load_problem("dmf", speed=800).spec, "solver"),
 ])
 def test_cannot_be_changed_in_place(obj, field):
     with pytest.raises(AttributeError):
