@@ -74,6 +74,8 @@ def test_static_twist_is_where_the_response_starts(solver):
                         **SOLVERS[solver])
     assert r["twist"][0] == pytest.approx(0.01 + (PAPER_TM - NOMINAL["k1"] * 0.01) / 40000.0,
                                           rel=1e-9)
+    # the load spring carries the mean torque at rest (its damper none: no twist rate)
+    assert r["twist_Tg"][0] == pytest.approx(PAPER_TM / 1e5, rel=1e-9)
 
 
 @pytest.mark.parametrize(("speed", "theta1"), [(800.0, 0.03), (1100.0, 0.025)])
