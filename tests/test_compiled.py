@@ -189,3 +189,35 @@ def test_workers_forked_after_the_parent_ran_the_kernels_and_threads_take_turns(
         assert list(ex.map(_nominal_arc_spring, range(2))) == [here, here]
     with ThreadPoolExecutor(2) as ex:
         assert list(ex.map(_nominal_arc_spring, range(4))) == [here] * 4
+
+
+def test_first_step_is_scipys_select_initial_step():
+    """The compiled integrator's first step against scipy's own rule on the same state."""
+    from scipy.integrate._ivp.common import select_initial_step
+
+    from tvaopt.scenario import Scenario
+    from tvaopt.solvers._compiled_rhs import NI, NPD, NST, W_SIZE, pack, rhs
+    from tvaopt.solvers._compiled_rows import start
+    from tvaopt.solvers._network import encode, signal_codes
+    model = dmf_two_stage()
+    codes, idx = signal_codes(model, ["Tg"])
+    iv, fv, sc = pack(encode(model, model.resolve(TWO_STAGE)), Scenario(), codes, idx)
+    row, omega = np.ascontiguousarray(fv[0]), 2 * np.pi * 900 / 60
+    nsys = 2 * (iv[NI] + iv[NPD]) + iv[NST]
+    ns = nsys + 2
+    w, z = np.empty(iv[W_SIZE]), np.zeros(ns)
+    assert start(z, omega, iv, row, sc, w) == _dopri.OK
+    y0, sig = np.empty(1), np.empty(1)
+    rhs(0.0, z, omega, iv, row, sc, w, np.empty(ns), 0, y0)
+
+    def fun(t, y):
+        out = np.empty(ns)
+        _dopri.f(t, np.array(y, dtype=float), out, 0, omega, iv, row, sc, w, y0, sig, nsys, 1)
+        return out
+
+    f0 = fun(0.0, z)
+    for rtol, atol, max_step in ((1e-5, 1e-5, np.inf), (1e-9, 1e-11, np.inf), (1e-9, 1e-11, 1e-5)):
+        mine = _dopri.initial_step(0.0, z, f0, 0.6, max_step, rtol, atol, np.empty(ns),
+                                   np.empty(ns), omega, iv, row, sc, w, y0, sig, nsys, 1)
+        ref = select_initial_step(fun, 0.0, z, 0.6, max_step, f0, 1, 4, rtol, atol)
+        assert mine == pytest.approx(ref, rel=1e-12)
