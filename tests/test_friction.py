@@ -129,3 +129,20 @@ def test_static_start_solves_the_piecewise_linear_springs():
     expected = (Tm - k1 * th1 + k2 * th1 + ks * stop) / (k2 + ks)
     assert stop < expected < (Tm - k1 * th1) / k2 + th1
     assert twist == pytest.approx(expected, rel=1e-10)
+
+
+@pytest.mark.parametrize("solver", ["compiled", "ivp"])
+def test_time_series_states_are_the_inertias_only(solver):
+    """A friction slider's state is internal: the result's angles and rates are those of
+    the two flywheels, and agree between the integrators."""
+    d = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
+         "k_stop": 1e6}
+    t = np.linspace(0.0, 0.2, 201)
+    opts = {"rtol": 1e-10, "atol": 1e-12}
+    if solver == "ivp":
+        opts["method"] = "DOP853"
+    r = simulate(dmf_arc_spring(), d, 900, solver=solver, t=t, **opts)
+    ref = simulate(dmf_arc_spring(), d, 900, solver="compiled", t=t, rtol=1e-10, atol=1e-12)
+    assert r.x.shape == (2, t.size) and r.v.shape == (2, t.size)
+    np.testing.assert_allclose(r.x, ref.x, atol=1e-8)
+    np.testing.assert_allclose(r.v, ref.v, atol=1e-6)
