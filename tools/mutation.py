@@ -68,7 +68,8 @@ PROBLEMS = ["tests/test_paper_data.py", "tests/problems", "tests/test_input_erro
 TEST_MAP: list[tuple[str, list[str]]] = [
     # (glob of the mutated file, tests to run: the fastest and most targeted first)
     ("problems/*.toml", PROBLEMS),
-    ("src/tvaopt/problems/*", [*PROBLEMS, "tests/test_oracles_two_stage.py"]),
+    ("src/tvaopt/problems/*", [*PROBLEMS, "tests/test_oracles_two_stage.py",
+                               "tests/test_value_types.py"]),
     ("src/tvaopt/measures.py", ["tests/problems/test_range_quadrature.py", *PHYSICS,
                                 "tests/problems"]),
     ("src/tvaopt/solvers/*", [*PHYSICS, "tests/problems"]),
