@@ -314,3 +314,20 @@ def test_truck_rotating_inertia_by_hand():
     expected = (q["Jp"] + q["Js"] + 0.2 + (0.1 + 0.12 + 0.05) / g**2
                 + (1.2 + 90.0 + 10000.0) / a**2)
     np.testing.assert_allclose(p.model.rotating_inertia(d), expected, rtol=1e-14)
+
+
+@pytest.mark.parametrize("solver", ["compiled", "ivp"])
+def test_road_load_on_the_first_listed_inertia(solver):
+    """The road load's inertia first in the list (index 0): the integrators' static start
+    and equations must still apply it (mean and oscillation against the exact solver)."""
+    net = {"name": "road_first", "engine": "e",
+           "inertias": [{"name": "v", "J": 40.0}, {"name": "e", "J": 1.5}],
+           "couplings": [{"name": "T", "between": ["e", "v"], "k": 2.0e4, "c": 5.0}],
+           "road_load": {"on": "v", "c": 30.0, "name": "T_road"}}
+    model = tvaopt.model.from_dict(net)
+    ms = ["mean_T", "std_T", "ptp_T", "mean_twist_T", "std_vel_v"]
+    ex, _ = tvaopt.evaluate(model, {}, [900.0, 1600.0], ms)
+    opts = {"rtol": 1e-10, "atol": 1e-12} if solver == "compiled" else TIGHT
+    iv, _ = tvaopt.evaluate(model, {}, [900.0, 1600.0], ms, solver=solver, **opts)
+    for m in ms:
+        np.testing.assert_allclose(iv[m], ex[m], rtol=1e-6, err_msg=m)
