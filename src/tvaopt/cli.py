@@ -280,5 +280,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
+def console() -> None:
+    """The ``tvaopt`` command: :func:`main`, then exit with its code.
+
+    After a Ctrl-C the process ends at once (``os._exit``, streams flushed): the workers are
+    already terminated and the partial folders removed, and the interpreter's own exit could
+    wait on the process pool's manager thread for a worker that no longer answers.
+    """
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()
