@@ -185,7 +185,7 @@ def test_workers_forked_after_the_parent_ran_the_kernels_and_threads_take_turns(
     here = _nominal_arc_spring(0)
     ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(2, mp_context=ctx, initializer=worker_init,
-                             initargs=(os.getpid(), 1)) as ex:
+                             initargs=(os.getpid(),)) as ex:
         assert list(ex.map(_nominal_arc_spring, range(2))) == [here, here]
     with ThreadPoolExecutor(2) as ex:
         assert list(ex.map(_nominal_arc_spring, range(4))) == [here] * 4

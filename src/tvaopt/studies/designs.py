@@ -72,6 +72,10 @@ class DesignRef:
         """Inverse of :meth:`to_dict` (resolved configs store references this way)."""
         return cls(**{k: v for k, v in d.items() if k in cls.__dataclass_fields__})
 
+    def completed(self, values: Mapping[str, float]) -> dict[str, float]:
+        """``values`` with this reference's ``set`` values added (they win)."""
+        return {**values, **(self.set_values or {})}
+
     def to_dict(self) -> dict[str, Any]:
         d = {"label": self.label}
         for k in ("problem", "design", "from_study", "best", "speed", "seed"):
@@ -154,7 +158,7 @@ def check_named(ref: DesignRef, default_problem: str, where: str, key: str) -> N
         raise InputError(key, ref.design, "a named design of problem "
                          f"{p.name}: " + ", ".join(p.named_designs), where=where)
     if ref.values is not None:
-        values = {**ref.values, **(ref.set_values or {})}
+        values = ref.completed(ref.values)
         check_design_values(values, p.var_names, f"{key}.values", where)
         try:  # a physical design: stiffness and damping >= 0, inertias > 0
             p.model.resolve(p.decode(p.design_vector(values)[None]))
@@ -206,7 +210,7 @@ def resolve(ref: DesignRef, default_problem: str, out_dir: Path) -> tuple[str, d
     ``from`` references read the earlier study's outputs under ``out_dir``.
     """
     problem, values = _resolve(ref, default_problem, out_dir)
-    return problem, {**values, **(ref.set_values or {})}
+    return problem, ref.completed(values)
 
 
 def _resolve(ref: DesignRef, default_problem: str, out_dir: Path

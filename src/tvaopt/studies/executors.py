@@ -43,10 +43,9 @@ def _watch_parent(ppid: int, run: int) -> None:
     os._exit(1)
 
 
-def worker_init(run: int, threads: int | None = None) -> None:
+def worker_init(run: int) -> None:
     """Initializer of every local worker process (and of the progress queue's manager): ignore
-    Ctrl-C, die with the run's process ``run``, and use ``threads`` numba threads (the
-    compiled solver's batches; the workers share the cores instead of each taking all).
+    Ctrl-C, and die with the run's process ``run``.
 
     The kernel kills the worker when its parent dies (``PR_SET_PDEATHSIG``): the run itself,
     or with the ``forkserver`` start method the fork server, which exits with the run.
@@ -63,9 +62,6 @@ def worker_init(run: int, threads: int | None = None) -> None:
         os._exit(1)
     if not armed:
         threading.Thread(target=_watch_parent, args=(ppid, run), daemon=True).start()
-    if threads is not None:
-        import numba
-        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
 
 
 def _call(task: Task) -> Any:

@@ -181,10 +181,9 @@ def probe_designs(refs: list[DesignRef], problem: str, opts: dict[str, Any], spe
             groups.setdefault(r.problem or problem, []).append(r)
     for name, group in groups.items():
         p = load_any_speed(name, opts if name == problem else {})
-        check_responds(p, [(r.label, {**(r.values if r.values is not None else
-                                         p.named_designs[str(r.design)]),
-                                      **(r.set_values or {})}) for r in group],
-                       speeds_rpm, where)
+        check_responds(p, [(r.label, r.completed(r.values if r.values is not None else
+                                                  p.named_designs[str(r.design)]))
+                           for r in group], speeds_rpm, where)
 
 
 def designs(ck: Checker, problem: str, key: str = "designs") -> list[DesignRef]:
