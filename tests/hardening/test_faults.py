@@ -57,13 +57,22 @@ def _running(pid: int) -> bool:
         return False
 
 
+def _interruptible() -> None:
+    """In the child before exec: Ctrl-C as in a terminal. A pytest started in the background
+    of a non-interactive shell (``cmd &``) ignores SIGINT, and an ignored signal stays ignored
+    across exec: the run would never see the Ctrl-C this test sends."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _start(tmp_path: Path, n_gen: int) -> tuple[Path, Path, subprocess.Popen]:
     """``tvaopt run`` of a two-speed pareto study on two workers, in its own process group."""
     cfg, out = tmp_path / "p.toml", tmp_path / "out"
     cfg.write_text(PARETO.format(n_gen=n_gen))
     proc = subprocess.Popen([sys.executable, "-m", "tvaopt.cli", "run", str(cfg), "--out",
                              str(out), "--workers", "2"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_interruptible)
     return cfg, out, proc
 
 
