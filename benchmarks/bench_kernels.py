@@ -3,10 +3,12 @@ compile time, and the whole paper run. Usage::
 
     python benchmarks/bench_kernels.py [--designs 100] [--ivp-cases 12] [--no-paper]
 
-Times are the minimum of ``--repeats`` calls (std; 5 for std+ptp after, 2 before; wall clock,
-one process); the machine is shared, so they are upper bounds. "before" of std+ptp is the NumPy
-path of the exact solver before issue 16 (``ExpSum.window_moments`` and the 32-candidate search
-of ``_reference_extrema.py``); "after" is ``evaluate`` as it is.
+The std kernels run once on one thread and once on all of numba's threads (rows over the
+threads; LAPACK's eigen-decompositions split over as many Python threads); the rest uses
+all threads. Times are the minimum of ``--repeats`` calls (std; 5 for std+ptp after, 2
+before; wall clock, one process); the machine is shared, so they are upper bounds. "before"
+of std+ptp is the NumPy path of the exact solver before issue 16 (``ExpSum.window_moments``
+and the 32-candidate search of ``_reference_extrema.py``); "after" is ``evaluate`` as it is.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 from _reference_extrema import reference_extrema
 
@@ -114,13 +117,20 @@ def main() -> None:
     print(f"{time.strftime('%Y-%m-%d %H:%M:%S')}, load average {os.getloadavg()[0]:.2f}, "
           f"{B} designs x {S} speeds")
     sc = Scenario()
-    print("std measures per design-speed (evaluate, whole call):")
+    threads = numba.get_num_threads()
+    print(f"std measures per design-speed (evaluate, whole call), on 1 and on {threads} "
+          "threads (numba.set_num_threads):")
     batch = cases(B, rng)
     per_ds = {}
     for name, model, d, ms in batch:
-        t = best_time(lambda m=model, d=d, ms=ms: evaluate(m, d, SPEEDS, ms), args.repeats)
-        per_ds[name] = t / (B * S)
-        print(f"  {name:12s} {', '.join(ms):30s} {per_ds[name] * 1e6:7.2f} us")
+        t = {}
+        for n in (1, threads):
+            numba.set_num_threads(n)
+            t[n] = best_time(lambda m=model, d=d, ms=ms: evaluate(m, d, SPEEDS, ms),
+                             args.repeats) / (B * S)
+        per_ds[name] = t[threads]
+        print(f"  {name:12s} {', '.join(ms):30s} {t[1] * 1e6:7.2f} us (1 thread) "
+              f"{t[threads] * 1e6:7.2f} us ({threads} threads)")
 
     name, model, d, ms = batch[0]
     pick = rng.choice(B * S, size=args.ivp_cases, replace=False)

@@ -164,3 +164,26 @@ def test_designs_within_the_bounds_are_not_flagged():
         _, _, err, ok = exact.moments(system, (SPEEDS * np.pi / 30)[None], Scenario(), out,
                                       exact.eigen(system))
         assert ok.all() and np.max(err) < 1e-10  # a margin of 10 below the threshold
+
+
+def test_python_threads_calling_the_parallel_kernels_take_turns():
+    """The exact solver's kernels run on numba's threads (workqueue layer: not thread-safe):
+    calls from several Python threads at once must neither crash nor mix their rows."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(5)
+    batches = [{"k1": rng.uniform(10312, 26242, 40), "c1": rng.uniform(0, 100, 40),
+                "Jp": rng.uniform(0.2, 3.6, 40), "Js": rng.uniform(0.1, 2.0, 40),
+                "k0": rng.uniform(5000, 12732, 40), "J0": rng.uniform(0.05, 0.4, 40),
+                "c0": rng.uniform(0.01, 0.08, 40)} for _ in range(4)]
+    speeds, ms = [800.0, 1300.0, 1900.0], ["std_Tg", "ptp_Tg", "std_twist"]
+
+    def run(d):
+        return evaluate(dmf_tmd(), d, speeds, ms)[0]
+
+    alone = [run(d) for d in batches]
+    with ThreadPoolExecutor(4) as ex:
+        together = list(ex.map(run, batches))
+    for a, b in zip(alone, together, strict=True):
+        for m in ms:
+            np.testing.assert_array_equal(a[m], b[m])

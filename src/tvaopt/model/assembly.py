@@ -130,11 +130,12 @@ def _outputs(model: Drivetrain, p: dict[str, np.ndarray], s: dict[str, np.ndarra
         ov[:, r, v] = p[model.road.c]
         om[:, r] = 1.0 / s[model.road.on]
     Minv = np.linalg.inv(M)
+    MK, MC = Minv @ K, Minv @ C
     for i, name in enumerate(model.inertia_names):
         ov[:, rows[f"vel_{name}"], i] = 1.0
         r = rows[f"acc_{name}"]
-        ox[:, r] = -(Minv @ K)[:, i]
-        ov[:, r] = -(Minv @ C)[:, i]
+        ox[:, r] = -MK[:, i]
+        ov[:, r] = -MC[:, i]
         odk[:, r] = np.einsum("bj,bj->b", Minv[:, i], drive_k)
         odc[:, r] = np.einsum("bj,bj->b", Minv[:, i], drive_c)
         oe[:, r] = Minv[:, i] @ engine

@@ -159,6 +159,12 @@ class LinearSystem:
         return rows
 
 
+_BAD = {"positive": lambda a: a <= 0, "nonnegative": lambda a: a < 0,
+        "order": lambda a: (a <= 0) | (a > MAX_ORDER),
+        "count": lambda a: (a < 1) | (a != np.round(a))}
+"""The values each check of :func:`check_value` rejects."""
+
+
 def check_value(value: Any, check: str, name: str, where: str) -> np.ndarray:
     """Validate parameter values against a check of the kind table or the network.
 
@@ -166,10 +172,9 @@ def check_value(value: Any, check: str, name: str, where: str) -> np.ndarray:
     (0, 20]), ``"count"`` (an integer >= 1), ``"any"`` (finite).
     """
     arr = as_finite_array(value, name, where=where)
-    bad = {"positive": arr <= 0, "nonnegative": arr < 0,
-           "order": (arr <= 0) | (arr > MAX_ORDER),
-           "count": (arr < 1) | (arr != np.round(arr)),
-           "any": np.zeros(arr.shape, dtype=bool)}[check]
+    if check == "any":
+        return arr
+    bad = _BAD[check](arr)
     if np.any(bad):
         allowed = {"positive": "a value > 0", "nonnegative": "a value >= 0",
                    "order": f"a tuning order in (0, {MAX_ORDER:g}]",

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tvaopt.solvers._extrema import extrema_rows
+from tvaopt.solvers._threads import KERNEL_LOCK
 
 _CHUNK_ELEMENTS = 4_000_000
 """Elements of the largest temporary complex array (rows x terms x grid points)."""
@@ -104,14 +105,15 @@ class ExpSum:
         off = np.ascontiguousarray(self.offset, dtype=float)
         z = np.ascontiguousarray(self.z, dtype=complex)
         mu = np.ascontiguousarray(self.mu, dtype=complex)
-        if mu.shape[1] == 1:
-            extrema_rows(off, z, mu[:, 0], act, float(t0), float(t1), dt, vmax, vmin)
-            return vmax, vmin
-        for k in range(K):  # exponents per output
-            hi, lo = np.empty((R, 1)), np.empty((R, 1))
-            extrema_rows(off[:, k:k + 1].copy(), z[:, k:k + 1].copy(), mu[:, k].copy(), act,
-                         float(t0), float(t1), dt, hi, lo)
-            vmax[:, k], vmin[:, k] = hi[:, 0], lo[:, 0]
+        with KERNEL_LOCK:
+            if mu.shape[1] == 1:
+                extrema_rows(off, z, mu[:, 0], act, float(t0), float(t1), dt, vmax, vmin)
+                return vmax, vmin
+            for k in range(K):  # exponents per output
+                hi, lo = np.empty((R, 1)), np.empty((R, 1))
+                extrema_rows(off[:, k:k + 1].copy(), z[:, k:k + 1].copy(), mu[:, k].copy(),
+                             act, float(t0), float(t1), dt, hi, lo)
+                vmax[:, k], vmin[:, k] = hi[:, 0], lo[:, 0]
         return vmax, vmin
 
 

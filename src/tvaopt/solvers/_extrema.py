@@ -44,7 +44,9 @@ peaks, and a peak is never lost to a coarse grid: the grid step only sets the co
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from tvaopt.solvers import _threads  # noqa: F401  (fork-safe threading layer first)
 
 POINTS_PER_PERIOD = 16
 ANCHOR = 64
@@ -295,28 +297,37 @@ def _step(mu, T, dt_max):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def extrema_rows(offset, z, mu, active, t0, t1, dt_max, vmax, vmin):
     """Max and min over ``[t0, t1]`` of ``offset + Re(z @ exp(mu t))`` per row and output.
 
     ``offset`` (R, K); ``z`` (R, K, P); ``mu`` (R, P), shared by the row's K outputs;
-    ``active`` (R,) (inactive rows give NaN); writes ``vmax, vmin`` (R, K).
+    ``active`` (R,) (inactive rows give NaN); writes ``vmax, vmin`` (R, K). Rows run on
+    numba's threads (:mod:`tvaopt.solvers._threads`).
     """
-    R, K, _ = z.shape
+    R, K = z.shape[0], z.shape[1]
+    for r in prange(R):
+        if active[r]:
+            _row_extrema(offset[r], z[r], mu[r], t0, t1, dt_max, vmax[r], vmin[r])
+        else:
+            for k in range(K):
+                vmax[r, k] = np.nan
+                vmin[r, k] = np.nan
+
+
+@njit(cache=True)
+def _row_extrema(offset, z, mu, t0, t1, dt_max, vmax, vmin):
+    """One row of :func:`extrema_rows`: ``offset`` (K,), ``z`` (K, P), ``mu`` (P,); writes
+    ``vmax, vmin`` (K,)."""
+    K = z.shape[0]
     T = t1 - t0
-    for r in range(R):
-        if not active[r]:
-            vmax[r, :] = np.nan
-            vmin[r, :] = np.nan
-            continue
-        zf, mf = fold_terms(z[r], mu[r])
-        N = max(3, int(np.ceil(T / _step(mf, T, dt_max))) + 1)
-        h = T / (N - 1)
-        g = np.empty((K, N))
-        gmax, gmin = np.empty(K), np.empty(K)
-        _grid(zf, mf, t0, h, N, g, gmax, gmin)
-        near = np.empty(N, np.int64)
-        for k in range(K):
-            vmax[r, k] = offset[r, k] + _search(zf[k], mf, 1.0, g[k], gmax[k], t0, h, N, T, near)
-            vmin[r, k] = offset[r, k] - _search(zf[k], mf, -1.0, g[k], -gmin[k], t0, h, N, T,
-                                                near)
+    zf, mf = fold_terms(z, mu)
+    N = max(3, int(np.ceil(T / _step(mf, T, dt_max))) + 1)
+    h = T / (N - 1)
+    g = np.empty((K, N))
+    gmax, gmin = np.empty(K), np.empty(K)
+    _grid(zf, mf, t0, h, N, g, gmax, gmin)
+    near = np.empty(N, np.int64)
+    for k in range(K):
+        vmax[k] = offset[k] + _search(zf[k], mf, 1.0, g[k], gmax[k], t0, h, N, T, near)
+        vmin[k] = offset[k] - _search(zf[k], mf, -1.0, g[k], -gmin[k], t0, h, N, T, near)

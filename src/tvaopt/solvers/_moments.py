@@ -58,7 +58,9 @@ and 3, 30 of which were checked: errors below 1.2e-12.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from tvaopt.solvers import _threads  # noqa: F401  (fork-safe threading layer first)
 
 SERIES_RADIUS = 0.25
 """Below this :math:`|x|`, :math:`\\varphi_1(x)` is summed as its Taylor series."""
@@ -147,7 +149,7 @@ def _forcing_weights(w: float, ratios: np.ndarray, t0: float, T: float, mu: np.n
             wff[p, q] = pair_weight(mu[p], mu[q], ef[p], ef[q], T)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratios, a_eng,
                       a_drv, lam, V, Vinv, cz, kappa, valid, t0, T, mean, std, err, finite):
     """Window mean (oscillating part) and std of K outputs for B designs x S speeds.
@@ -159,10 +161,7 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
     of each mode; ``valid`` (B,). Writes ``mean, std, err`` (B, S, K) and ``finite``
     (B, S): False where the forcing or the start is not finite (an undamped resonance).
     """
-    B, n = M.shape[0], M.shape[1]
-    m, S, H, K = 2 * n, omega.shape[1], ratios.size, ox.shape[1]
-    P, F2 = 2 * H + 2 * n, 2 * H
-    shared = omega.shape[0] == 1
+    B, S, K, F2 = M.shape[0], omega.shape[1], ox.shape[1], 2 * ratios.size
     Wb = omega.shape[0]
     # forcing terms, once per speed (and per row only when rows have their own speeds)
     muf = np.empty((Wb, S, F2), np.complex128)
@@ -174,6 +173,31 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
         for s in range(S):
             _forcing_weights(omega[bw, s], ratios, t0, T, muf[bw, s], eff[bw, s], rotf[bw, s],
                              phff[bw, s], wff[bw, s])
+    for b in prange(B):  # designs over numba's threads; scratch arrays are per design
+        if valid[b]:
+            # (an int64 index: prange's unsigned one would unify with 0 to a float)
+            _design_moments(np.int64(b), M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega,
+                            ratios, a_eng, a_drv, lam, V, Vinv, cz, kappa, t0, T, muf, eff,
+                            rotf, phff, wff, mean, std, err, finite)
+        else:
+            for s in range(S):
+                finite[b, s] = False
+                for k in range(K):
+                    mean[b, s, k] = np.nan
+                    std[b, s, k] = np.nan
+                    err[b, s, k] = np.nan
+
+
+@njit(cache=True)
+def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratios, a_eng,
+                    a_drv, lam, V, Vinv, cz, kappa, t0, T, muf, eff, rotf, phff, wff, mean,
+                    std, err, finite):
+    """Rows of design ``b`` of :func:`transient_moments` (``muf`` ... ``wff``: the forcing
+    terms of each speed, see :func:`_forcing_weights`)."""
+    n = M.shape[1]
+    m, S, H, K = 2 * n, omega.shape[1], ratios.size, ox.shape[1]
+    P, F2 = 2 * H + 2 * n, 2 * H
+    shared = omega.shape[0] == 1
     W = np.empty((P, P), np.complex128)
     ph = np.empty(P, np.complex128)
     el = np.empty(m, np.complex128)
@@ -187,90 +211,81 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
     z0 = np.empty(m)
     a = np.empty(m, np.complex128)
     c = np.empty(P, np.complex128)
-    for b in range(B):
-        if not valid[b]:
-            for s in range(S):
-                finite[b, s] = False
-                for k in range(K):
-                    mean[b, s, k] = np.nan
-                    std[b, s, k] = np.nan
-                    err[b, s, k] = np.nan
-            continue
+    for i in range(m):
+        el[i] = np.exp(lam[b, i] * T)
+        rl[i] = np.exp(lam[b, i] * t0)
+        ph[F2 + i] = phi1_of(lam[b, i] * T, el[i])
+        al[i] = abs(lam[b, i])
+        for j in range(m):
+            vr[i, j], vi[i, j] = Vinv[b, i, j].real, Vinv[b, i, j].imag
+    for i in range(m):  # eigen-eigen pairs: once per design
+        for j in range(i, m):
+            W[F2 + i, F2 + j] = pair_weight(lam[b, i], lam[b, j], el[i], el[j], T)
+            W[F2 + j, F2 + i] = W[F2 + i, F2 + j]
+    for s in range(S):
+        bw = 0 if shared else b
+        w = omega[bw, s]
+        for p in range(F2):
+            ph[p] = phff[bw, s, p]
+            for q in range(F2):
+                W[p, q] = wff[bw, s, p, q]
+            for i in range(m):  # cross pairs: per design and speed
+                W[p, F2 + i] = pair_weight(muf[bw, s, p], lam[b, i], eff[bw, s, p], el[i], T,
+                                           abs(muf[bw, s, p].imag) + al[i])
+                W[F2 + i, p] = W[p, F2 + i]
         for i in range(m):
-            el[i] = np.exp(lam[b, i] * T)
-            rl[i] = np.exp(lam[b, i] * t0)
-            ph[F2 + i] = phi1_of(lam[b, i] * T, el[i])
-            al[i] = abs(lam[b, i])
-            for j in range(m):
-                vr[i, j], vi[i, j] = Vinv[b, i, j].real, Vinv[b, i, j].imag
-        for i in range(m):  # eigen-eigen pairs: once per design
-            for j in range(i, m):
-                W[F2 + i, F2 + j] = pair_weight(lam[b, i], lam[b, j], el[i], el[j], T)
-                W[F2 + j, F2 + i] = W[F2 + i, F2 + j]
-        for s in range(S):
-            bw = 0 if shared else b
-            w = omega[bw, s]
-            for p in range(F2):
-                ph[p] = phff[bw, s, p]
-                for q in range(F2):
-                    W[p, q] = wff[bw, s, p, q]
-                for i in range(m):  # cross pairs: per design and speed
-                    W[p, F2 + i] = pair_weight(muf[bw, s, p], lam[b, i], eff[bw, s, p], el[i], T,
-                                               abs(muf[bw, s, p].imag) + al[i])
-                    W[F2 + i, p] = W[p, F2 + i]
-            for i in range(m):
-                z0[i] = 0.0
-            for h in range(H):
-                om = ratios[h] * w
-                for r in range(n):
-                    for q in range(n):
-                        Z[r, q] = Kst[b, r, q] - om * om * M[b, r, q] + 1j * om * C[b, r, q]
-                    Fv[r] = a_eng[h] * eng[r] + a_drv[h] * (dk[b, r] + 1j * om * dc[b, r])
-                _solve(Z, Fv, X)
-                for r in range(n):
-                    z0[r] -= X[r].real
-                    z0[n + r] += om * X[r].imag  # -Re(i om X)
-                for k in range(K):
-                    y = a_drv[h] * (odk[b, k] + 1j * om * odc[b, k]) + a_eng[h] * oe[b, k]
-                    for r in range(n):
-                        y += (ox[b, k, r] + 1j * om * ov[b, k, r]) * X[r]
-                    Y[k, h] = y
-            ok = True
-            for i in range(m):
-                ok = ok and np.isfinite(z0[i])
-            finite[b, s] = ok
-            for i in range(m):  # a = Vinv z0 (z0 real)
-                ar = ai = 0.0
-                for j in range(m):
-                    ar += vr[i, j] * z0[j]
-                    ai += vi[i, j] * z0[j]
-                a[i] = (ar + 1j * ai) * rl[i]
+            z0[i] = 0.0
+        for h in range(H):
+            om = ratios[h] * w
+            for r in range(n):
+                for q in range(n):
+                    Z[r, q] = Kst[b, r, q] - om * om * M[b, r, q] + 1j * om * C[b, r, q]
+                Fv[r] = a_eng[h] * eng[r] + a_drv[h] * (dk[b, r] + 1j * om * dc[b, r])
+            _solve(Z, Fv, X)
+            for r in range(n):
+                z0[r] -= X[r].real
+                z0[n + r] += om * X[r].imag  # -Re(i om X)
             for k in range(K):
-                for h in range(H):
-                    c[h] = 0.5 * Y[k, h] * rotf[bw, s, h]
-                    c[H + h] = 0.5 * np.conj(Y[k, h]) * rotf[bw, s, H + h]
-                for i in range(m):
-                    c[F2 + i] = cz[b, k, i] * a[i]
-                mu1 = 0j
-                msq = 0j
-                size = 0.0
-                modal = 0.0
-                for i in range(m):
-                    modal += kappa[b, i] * abs(c[F2 + i])
-                for p in range(P):
-                    mu1 += c[p] * ph[p]
-                    size += abs(c[p])
-                    acc = 0.5 * c[p] * W[p, p]
-                    for q in range(p + 1, P):
-                        acc += c[q] * W[p, q]
-                    msq += c[p] * acc
-                avg = mu1.real
-                var = 2.0 * msq.real - avg * avg
-                # var >= 0 mathematically; rounding can give -1e-16 * msq
-                var = max(var, 0.0)
-                mean[b, s, k] = avg
-                std[b, s, k] = np.sqrt(var)
-                if var > 0:
-                    err[b, s, k] = EPS * size * (size + modal) / var
-                else:
-                    err[b, s, k] = 0.0 if size == 0 else np.inf
+                y = a_drv[h] * (odk[b, k] + 1j * om * odc[b, k]) + a_eng[h] * oe[b, k]
+                for r in range(n):
+                    y += (ox[b, k, r] + 1j * om * ov[b, k, r]) * X[r]
+                Y[k, h] = y
+        ok = True
+        for i in range(m):
+            ok = ok and np.isfinite(z0[i])
+        finite[b, s] = ok
+        for i in range(m):  # a = Vinv z0 (z0 real)
+            ar = ai = 0.0
+            for j in range(m):
+                ar += vr[i, j] * z0[j]
+                ai += vi[i, j] * z0[j]
+            a[i] = (ar + 1j * ai) * rl[i]
+        for k in range(K):
+            for h in range(H):
+                c[h] = 0.5 * Y[k, h] * rotf[bw, s, h]
+                c[H + h] = 0.5 * np.conj(Y[k, h]) * rotf[bw, s, H + h]
+            for i in range(m):
+                c[F2 + i] = cz[b, k, i] * a[i]
+            mu1 = 0j
+            msq = 0j
+            size = 0.0
+            modal = 0.0
+            for i in range(m):
+                modal += kappa[b, i] * abs(c[F2 + i])
+            for p in range(P):
+                mu1 += c[p] * ph[p]
+                size += abs(c[p])
+                acc = 0.5 * c[p] * W[p, p]
+                for q in range(p + 1, P):
+                    acc += c[q] * W[p, q]
+                msq += c[p] * acc
+            avg = mu1.real
+            var = 2.0 * msq.real - avg * avg
+            # var >= 0 mathematically; rounding can give -1e-16 * msq
+            var = max(var, 0.0)
+            mean[b, s, k] = avg
+            std[b, s, k] = np.sqrt(var)
+            if var > 0:
+                err[b, s, k] = EPS * size * (size + modal) / var
+            else:
+                err[b, s, k] = 0.0 if size == 0 else np.inf

@@ -17,13 +17,9 @@ collapse, a non-finite state, more than ``max_steps`` steps) raises
 the returned mask. Python-only couplings (:attr:`~tvaopt.model.couplings.Coupling.
 python_only`) cannot be compiled: use solver ``ivp``.
 
-Threads: the rows of a batch run on numba's threads (``numba.set_num_threads``; a local
-worker process of a study run takes its share of the cores). The threading layer is a
-fork-safe one (numba's ``"forksafe"`` selection: TBB if installed, else the built-in
-workqueue) unless ``NUMBA_THREADING_LAYER`` chooses: GNU OpenMP, numba's default where
-present, kills a worker process forked after the parent ran a parallel kernel. The workqueue
-layer is not thread-safe, so calls into the kernels from several Python threads take turns
-(a lock); each batch uses every numba thread anyway.
+Threads: the rows of a batch run on numba's threads (``numba.set_num_threads``), on a
+fork-safe threading layer; calls from several Python threads take turns (see
+:mod:`tvaopt.solvers._threads`).
 
 Compilation: the kernels are cached on disk by numba (first call in a fresh environment
 about a minute, later processes load them in about a second). The cache key covers every
@@ -35,13 +31,11 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import threading
 from collections.abc import Mapping
 from functools import cache
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 from numba import njit, prange
 
@@ -55,14 +49,12 @@ from tvaopt.solvers import _compiled_rhs, _compiled_rows, _dopri, _network
 from tvaopt.solvers._compiled_rhs import pack
 from tvaopt.solvers._compiled_rows import integrate_row, series_row
 from tvaopt.solvers._network import encode, signal_codes
+from tvaopt.solvers._threads import KERNEL_LOCK
 
 DEFAULT_RTOL = 1e-9
 DEFAULT_ATOL = 1e-11
 DEFAULT_MAX_STEPS = 1_000_000
 MIN_RTOL = 100 * np.finfo(float).eps
-if numba.config.THREADING_LAYER == "default":  # not chosen by the user: fork-safe
-    numba.config.THREADING_LAYER = "forksafe"
-_KERNEL_LOCK = threading.Lock()
 ERROR_POLICIES = ("raise", "nan")
 POINTS_PER_PERIOD = 16
 MESSAGES = {
@@ -209,7 +201,7 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
     B, S, K = next(iter(p.values())).shape[0], omega.size, len(signals)
     dt = _grid_steps(model, p, omega, scenario) if extrema else np.ones(B * S)
     batch, _ = kernels()
-    with _KERNEL_LOCK:
+    with KERNEL_LOCK:
         mean, std, vmax, vmin, status = batch(
             np.ascontiguousarray(omega, dtype=float), iv, fv, sc, K, scenario.t_start,
             scenario.t_end, dt, bool(extrema), float(rtol), float(atol), float(max_step),

@@ -30,6 +30,7 @@ from tvaopt.scenario import Scenario
 from tvaopt.solvers._expsum import ExpSum
 from tvaopt.solvers._forcing import Outputs, harmonic_response, harmonics, static_state
 from tvaopt.solvers._moments import transient_moments
+from tvaopt.solvers._threads import KERNEL_LOCK, thread_map, threads
 
 MAX_EIGVEC_CONDITION = 1e10
 """Above this condition number (1-norm) of the eigenvector matrix a design is reported as
@@ -76,9 +77,32 @@ def mode_condition(lam: np.ndarray, V: np.ndarray, Vinv: np.ndarray) -> np.ndarr
         return np.sum(_scaled_inverse(lam, V, Vinv), axis=-1)
 
 
+SPLIT_WORK = 4096
+"""Designs x (2n)^3 above which a batch's eigen-decompositions and inverses are split over
+the threads (:func:`tvaopt.solvers._threads.thread_map`); smaller batches cost less than a
+thread's start-up."""
+
+
+def _split(A: np.ndarray) -> list[np.ndarray]:
+    """``A`` (B, m, m) in one chunk per thread, if the work is worth it (:data:`SPLIT_WORK`)."""
+    n = min(threads(), A.shape[0])
+    if n <= 1 or A.shape[0] * A.shape[-1] ** 3 < SPLIT_WORK:
+        return [A]
+    return np.array_split(A, n)
+
+
+def _eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.linalg.eig`` of a batch, chunks on the threads (same numbers: design by design)."""
+    parts = thread_map(np.linalg.eig, _split(A))
+    if len(parts) == 1:
+        return parts[0]
+    return (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
+
+
 def _inverse(V: np.ndarray) -> np.ndarray:
     try:
-        return np.linalg.inv(V)
+        parts = thread_map(np.linalg.inv, _split(V))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
     except np.linalg.LinAlgError:  # an exactly singular basis: invert design by design
         out = np.full_like(V, np.nan)
         for b in range(V.shape[0]):
@@ -98,7 +122,7 @@ def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     n = system.dof
     A = system.state_matrix()
     finite = np.all(np.isfinite(A), axis=(1, 2))  # overflowed far outside any bounds
-    lam, V = np.linalg.eig(np.where(finite[:, None, None], A, np.eye(2 * n)))
+    lam, V = _eig(np.where(finite[:, None, None], A, np.eye(2 * n)))
     Vinv = _inverse(V)
     cond = condition(lam, V, Vinv)
     ok = finite & np.isfinite(cond) & (cond < MAX_EIGVEC_CONDITION)
@@ -183,13 +207,15 @@ def moments(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Ou
     mean, std, err = (np.empty((B, S, K)) for _ in range(3))
     finite = np.empty((B, S), dtype=bool)
     f64 = np.ascontiguousarray
-    transient_moments(
+    args = (
         f64(system.M), f64(system.C), f64(system.K), f64(system.engine, dtype=float),
         f64(system.drive_k), f64(system.drive_c), f64(out.ox), f64(out.ov), f64(out.odk),
         f64(out.odc), f64(out.oe), f64(np.broadcast_to(omega, (omega.shape[0], S)), dtype=float),
         ratios, a_eng, a_drv, f64(lam, dtype=complex), f64(V, dtype=complex),
         f64(Vinv, dtype=complex), f64(cz, dtype=complex), f64(kappa), valid & ok_static,
         float(scenario.t_start), float(scenario.duration), mean, std, err, finite)
+    with KERNEL_LOCK:
+        transient_moments(*args)
     ok = valid & ok_static & finite.all(axis=1)
     with np.errstate(invalid="ignore"):
         ok &= np.all(err <= MAX_REL_ERROR, axis=(1, 2))

@@ -43,15 +43,19 @@ def _watch_parent(ppid: int, run: int) -> None:
     os._exit(1)
 
 
-def worker_init(run: int) -> None:
+def worker_init(run: int, threads: int | None = None) -> None:
     """Initializer of every local worker process (and of the progress queue's manager): ignore
-    Ctrl-C, and die with the run's process ``run``.
+    Ctrl-C, die with the run's process ``run``, and use ``threads`` of numba's threads (the
+    worker's share of the cores; ``None``: all).
 
     The kernel kills the worker when its parent dies (``PR_SET_PDEATHSIG``): the run itself,
     or with the ``forkserver`` start method the fork server, which exits with the run.
     Elsewhere a thread checks every second that the parent and the run still exist.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if threads is not None:
+        import numba
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     ppid = os.getppid()
     armed = False
     if sys.platform.startswith("linux"):
@@ -126,10 +130,12 @@ class ProcessExecutor:
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            # every worker keeps all of numba's threads: a lone long study (one task) then
-            # still uses every core; several at once oversubscribe mildly (threads block)
+            # each worker takes its share of the cores for the solvers' threads: with all
+            # of them in every worker the paper run took 19.4-22.6 s instead of 17.0-17.8 s
+            # (2 workers, 2 cores; benchmarks/bench_kernels.py measures the run)
+            share = max(1, (os.cpu_count() or 1) // self.workers)
             self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_init,
-                                             initargs=(os.getpid(),))
+                                             initargs=(os.getpid(), share))
         return self._pool
 
     def submit(self, task: Task) -> Any:
