@@ -83,3 +83,25 @@ def test_spread_and_knee() -> None:
     # farthest from the chord y = 1 - x: maximise sqrt(x) - x -> x = 1/4
     assert knee_index(F) == 25
     assert list(spread_indices(F[:5], 11)) == [0, 1, 2, 3, 4]
+
+
+def test_batched_histories_are_the_design_by_design_ones(monkeypatch) -> None:
+    """The exact solver's histories come in one batch; the same as simulate() design by
+    design (the path of the other solvers), for random designs of both absorbers."""
+    from tvaopt.explorer import curves
+    for name in ("dmf", "dmf_tmd"):
+        p = tvaopt.load_problem(name, speed=1100)
+        X = p.xl + np.random.default_rng(3).random((6, p.n_var)) * (p.xu - p.xl)
+        sig = curves.history_signals(p)
+        batched = curves.time_histories(p, X, 1100.0, sig, 300)
+        with monkeypatch.context() as m:
+            m.setattr(curves, "_exact_series", lambda *a: None)
+            one_by_one = curves.time_histories(p, X, 1100.0, sig, 300)
+        assert all(h is not None for h in batched)
+        for a, b in zip(batched, one_by_one, strict=True):
+            for ha, hb in zip(a, b, strict=True):
+                assert ha["lo"] == pytest.approx(hb["lo"], rel=1e-12, abs=1e-9)
+                assert ha["hi"] == pytest.approx(hb["hi"], rel=1e-12, abs=1e-9)
+                qa = np.frombuffer(base64.b64decode(ha["q"]), dtype="<i2").astype(int)
+                qb = np.frombuffer(base64.b64decode(hb["q"]), dtype="<i2").astype(int)
+                assert np.max(np.abs(qa - qb)) <= 1  # 16-bit rounding at most

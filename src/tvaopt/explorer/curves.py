@@ -20,6 +20,7 @@ import numpy as np
 
 from tvaopt.errors import SimulationError
 from tvaopt.measures import parse_measure
+from tvaopt.model.excitation import rpm_to_rad_s
 from tvaopt.solvers import evaluate, simulate
 
 __all__ = ["SWEEP_SPEEDS", "encode_f32", "envelope", "history_signals", "quantise",
@@ -78,23 +79,55 @@ def speed_curves(problem: Any, X: np.ndarray, measure: str,
     return vals[measure]
 
 
+def _exact_series(problem: Any, params: dict[str, np.ndarray], speed: float,
+                  signals: Sequence[str]) -> tuple[np.ndarray, np.ndarray] | None:
+    """``signals`` (B, K, N) of every design at once, and ok (B,), when the problem's solver
+    is the exact one (what :func:`tvaopt.simulate` gives design by design: the same
+    closed form on the same grid); ``None`` for other solvers."""
+    from tvaopt.solvers import exact
+    from tvaopt.solvers._forcing import Outputs
+    scen, model = problem.spec.scenario, problem.model
+    if problem.spec.solver != "exact" or scen.response != "transient":
+        return None
+    omega = float(rpm_to_rad_s(speed))
+    t = np.linspace(0.0, scen.t_end, round(scen.t_end * scen.sample_rate) + 1)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+        system = model.assemble(params, np.array([omega]))
+        rows = system.signal_rows([model.canonical_signal(s) for s in signals])
+        es, ok = exact.transient_expsum(system, np.full((1, 1), omega), scen,
+                                        Outputs.signals(system, rows))
+        return es.on_grid(t), ok
+
+
 def time_histories(problem: Any, X: np.ndarray, speed: float, signals: Sequence[str],
                    columns: int) -> list[list[dict[str, Any]] | None]:
     """Envelopes of ``signals`` of each design at ``speed`` [rpm] (None where the solver
-    fails), on the default time grid of the problem's scenario."""
+    fails), on the default time grid of the problem's scenario.
+
+    With the exact solver all designs are computed in one batch (the explorer of the paper
+    run took 3 s design by design); otherwise one :func:`tvaopt.simulate` per design.
+    """
     params = problem.decode(X)
+    batch = _exact_series(problem, params, speed, signals)
     out: list[list[dict[str, Any]] | None] = []
     for i in range(X.shape[0]):
-        one = {k: v[i] for k, v in params.items()}
-        try:
-            r = simulate(problem.model, one, speed, scenario=problem.spec.scenario,
-                         solver=problem.spec.solver, signals=list(signals),
-                         **problem.solver_options)
-        except SimulationError:  # documented: a design the solver rejects shows no history
-            out.append(None)
-            continue
-        if not all(np.all(np.isfinite(r[s])) for s in signals):
+        if batch is not None:
+            y, ok = batch[0][i], bool(batch[1][i])
+            if not ok:  # what simulate raises for: a defective eigenbasis
+                out.append(None)
+                continue
+            series = dict(zip(signals, y, strict=True))
+        else:
+            one = {k: v[i] for k, v in params.items()}
+            try:
+                series = simulate(problem.model, one, speed, scenario=problem.spec.scenario,
+                                  solver=problem.spec.solver, signals=list(signals),
+                                  **problem.solver_options).signals
+            except SimulationError:  # documented: a design the solver rejects shows no history
+                out.append(None)
+                continue
+        if not all(np.all(np.isfinite(series[s])) for s in signals):
             out.append(None)  # documented like a failure: no history rather than NaN
             continue
-        out.append([quantise(envelope(r[s], columns)) for s in signals])
+        out.append([quantise(envelope(series[s], columns)) for s in signals])
     return out
