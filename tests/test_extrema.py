@@ -106,6 +106,51 @@ def test_search_finds_a_peak_between_coarse_grid_points():
     assert vmin[0, 0] <= dmin[0, 0] + 1e-12 and dmin[0, 0] - vmin[0, 0] < 1e-6
 
 
+def test_exponents_per_output_are_searched_output_by_output():
+    """``mu`` of shape (R, K, P) (each output its own exponents): every output's max and min
+    against the dense evaluation of that output alone, and against the shared-exponent path
+    where the exponents happen to be equal."""
+    rng = np.random.default_rng(8)
+    R, K = 3, 3
+    freq = rng.uniform(40.0, 400.0, (R, K, 2))
+    decay = -rng.uniform(1.0, 30.0, (R, K, 2))
+    lam = decay + 1j * freq
+    mu = np.concatenate([lam, np.conj(lam)], axis=-1)  # (R, K, 4), conjugate pairs
+    c = rng.normal(size=(R, K, 2)) + 1j * rng.normal(size=(R, K, 2))
+    z = np.concatenate([c, np.conj(c)], axis=-1)
+    off = rng.normal(size=(R, K))
+    vmax, vmin = ExpSum(off, z, mu).extrema(0.0, 0.6, 10_000.0)
+    for k in range(K):
+        dmax, dmin = dense_extrema(off[:, k:k + 1].copy(), z[:, k:k + 1].copy(),
+                                   mu[:, k].copy(), 0.0, 0.6, 240_001)
+        np.testing.assert_allclose(vmax[:, k], dmax[:, 0], rtol=1e-6)
+        np.testing.assert_allclose(vmin[:, k], dmin[:, 0], rtol=1e-6)
+        assert np.all(vmax[:, k] >= dmax[:, 0] - 1e-12) and np.all(vmin[:, k] <= dmin[:, 0] + 1e-12)
+    same = np.broadcast_to(mu[:, :1], mu.shape)
+    a = ExpSum(off, z, np.ascontiguousarray(same)).extrema(0.0, 0.6, 10_000.0)
+    b = ExpSum(off, z, mu[:, :1].copy()).extrema(0.0, 0.6, 10_000.0)
+    np.testing.assert_allclose(a, b, rtol=1e-12)
+
+
+def test_many_near_equal_peaks_of_a_large_beating_signal():
+    """Two close frequencies of nearly equal amplitude (1e4 N m): dozens of troughs within
+    a few N m of each other, where the one the grid samples best is not the lowest. Found
+    among 4000 such signals as the one where pruning by a fixed 1 N m slack (instead of the
+    derivative bound) lands 9 N m off; the search must match the dense evaluation."""
+    w, dw, a2, decay = 607.739045779727, 11.834044227454045, 0.8518031373762323, \
+        0.0022286321746504134
+    ph = np.array([0.7397223544822629, 5.951995750802749])
+    lam = np.array([1j * w, 1j * (w + dw)]) - decay
+    c = 1e4 * np.array([np.exp(1j * ph[0]), a2 * np.exp(1j * ph[1])]) / 2
+    z = np.concatenate([c, np.conj(c)])[None, None, :]
+    mu = np.concatenate([lam, np.conj(lam)])[None, None, :]
+    vmax, vmin = ExpSum(np.zeros((1, 1)), z, mu).extrema(0.0, 0.6, 1000.0)
+    dmax, dmin = dense_extrema(np.zeros((1, 1)), z, mu[:, 0], 0.0, 0.6, 2_400_001)  # 4 MHz
+    assert vmin[0, 0] == pytest.approx(dmin[0, 0], rel=1e-9)
+    assert vmax[0, 0] == pytest.approx(dmax[0, 0], rel=1e-9)
+    assert vmin[0, 0] <= dmin[0, 0] + 1e-9 and vmax[0, 0] >= dmax[0, 0] - 1e-9
+
+
 def test_ivp_search_finds_the_peak_the_capped_search_dropped():
     """The ivp solver refines every local maximum near the grid's best (no cap): on the
     issue-16 design it finds the exact solver's 1418.05 N m, not the capped 1415.93."""

@@ -146,3 +146,54 @@ def test_time_series_states_are_the_inertias_only(solver):
     assert r.x.shape == (2, t.size) and r.v.shape == (2, t.size)
     np.testing.assert_allclose(r.x, ref.x, atol=1e-8)
     np.testing.assert_allclose(r.v, ref.v, atol=1e-6)
+
+
+def test_only_the_friction_slider_is_an_element_state():
+    """The kind table's state counts: a friction element carries its slider position, the
+    two-stage spring and the stops are functions of the twist alone (no memory), so the
+    arc-spring DMF (all three kinds on one coupling) integrates exactly one element state."""
+    from tvaopt.solvers._network import encode
+    assert {name: k.n_states for name, k in KINDS.items()} == {
+        "two_stage": 0, "friction": 1, "stop": 0}
+    model = dmf_arc_spring()
+    kinds = sorted(e.kind for c in model.couplings for e in c.elements)
+    assert kinds == ["friction", "stop", "two_stage"]
+    d = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
+         "k_stop": 1e6}
+    assert encode(model, model.resolve(d)).n_states == 1
+
+
+def test_static_start_tangent_is_the_derivative_of_the_static_forces():
+    """Newton's Jacobian of the static start (``_tangent``) against central differences of
+    the static forces it solves for (``_static_residual``, elements unstressed): on the
+    second stage and against a stop of the arc-spring DMF (with friction, which must not
+    act at rest), and on the truck driveline (gear ratios, road load)."""
+    import tvaopt
+    from tvaopt.solvers._compiled_rhs import NI, W_SIZE, _static_residual, _tangent, pack
+    from tvaopt.solvers._network import encode, signal_codes
+    arc = {**STOP_DESIGN, "T_fr": 40.0, "slip": 2e-4, "theta1": 0.035, "k2": 40000.0,
+           "theta_stop": 0.07, "k_stop": 1e6}
+    truck = tvaopt.load_problem("truck_driveline", speed=900)
+    cases = [(dmf_arc_spring(), arc, [0.06, 0.03]), (dmf_arc_spring(), arc, [0.1, 0.05]),
+             (dmf_arc_spring(), arc, [0.08, 0.001]),
+             (truck.model, {k: v[0] for k, v in truck.decode(
+                 truck.design_vector("nominal")[None]).items()}, None)]
+    for model, d, x0 in cases:
+        codes, idx = signal_codes(model, ["Tg"] if "Tg" in model.signal_names else
+                                  [model.signal_names[0]])
+        iv, fv, sc = pack(encode(model, model.resolve(d)), Scenario(), codes, idx)
+        row, omega, ni = np.ascontiguousarray(fv[0]), 2 * np.pi * 900 / 60, int(iv[NI])
+        x = (np.linspace(0.0, 0.02, ni) if x0 is None else np.array(x0, dtype=float))
+        w, r = np.empty(iv[W_SIZE]), np.empty(ni)
+        jac = _tangent(x, omega, iv, row, w)
+        fd = np.empty((ni, ni))
+        for j in range(ni):
+            h = 1e-7
+            xp, xm = x.copy(), x.copy()
+            xp[j] += h
+            xm[j] -= h
+            rp, rm = np.empty(ni), np.empty(ni)
+            _static_residual(xp, omega, iv, row, sc, w, rp)
+            _static_residual(xm, omega, iv, row, sc, w, rm)
+            fd[:, j] = (rp - rm) / (2 * h)
+        np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(fd)))

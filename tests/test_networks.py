@@ -98,6 +98,16 @@ def test_schema_round_trip_of_every_builtin():
         assert again.parameter_names == m.parameter_names
 
 
+def test_to_dict_writes_kinds_as_the_library_does():
+    """One element kind is written as a name, several as a list (as in ``model/library.py``
+    and the problem files)."""
+    from tvaopt.model.library import DMF_ARC_SPRING, DMF_TWO_STAGE
+    for name, table in (("dmf_two_stage", DMF_TWO_STAGE), ("dmf_arc_spring", DMF_ARC_SPRING)):
+        want = table["couplings"][0]["kind"]
+        assert to_dict(tvaopt.get_model(name))["couplings"][0]["kind"] == want
+    assert DMF_TWO_STAGE["couplings"][0]["kind"] == "two_stage"
+
+
 # ---- the truck driveline ------------------------------------------------------------------
 NOMINAL = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
 
