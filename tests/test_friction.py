@@ -184,7 +184,7 @@ def test_static_start_tangent_is_the_derivative_of_the_static_forces():
         iv, fv, sc = pack(encode(model, model.resolve(d)), Scenario(), codes, idx)
         row, omega, ni = np.ascontiguousarray(fv[0]), 2 * np.pi * 900 / 60, int(iv[NI])
         x = (np.linspace(0.0, 0.02, ni) if x0 is None else np.array(x0, dtype=float))
-        w, r = np.empty(iv[W_SIZE]), np.empty(ni)
+        w = np.empty(iv[W_SIZE])
         jac = _tangent(x, omega, iv, row, w)
         fd = np.empty((ni, ni))
         for j in range(ni):

@@ -187,3 +187,22 @@ def test_python_threads_calling_the_parallel_kernels_take_turns():
     for a, b in zip(alone, together, strict=True):
         for m in ms:
             np.testing.assert_array_equal(a[m], b[m])
+
+
+def test_threads_do_not_change_the_numbers():
+    """Same design, same numbers on one thread and on all (each design is computed alone):
+    std and ptp of a batch large enough to be split over the threads."""
+    import numba
+    rng = np.random.default_rng(6)
+    d = {k: rng.uniform(lo, hi, 60) for k, (lo, hi) in TABLE3_BOUNDS.items()}
+    speeds, ms = [700.0, 1250.0, 1950.0], ["std_Tg", "ptp_Tg", "std_Tf", "ptp_twist"]
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = evaluate(dmf_tmd(), d, speeds, ms)[0]
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        many = evaluate(dmf_tmd(), d, speeds, ms)[0]
+    finally:
+        numba.set_num_threads(old)
+    for m in ms:
+        np.testing.assert_array_equal(one[m], many[m])

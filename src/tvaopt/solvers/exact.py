@@ -18,6 +18,12 @@ way, and one whose eigenvalues spread over so many decades that the closed form 
 (estimated rounding error of a std above :data:`MAX_REL_ERROR`; e.g. a 1e12 1/s mode beside
 a 200 1/s one) is not trusted: both are reported per the ``errors`` policy (raise
 :class:`~tvaopt.errors.SimulationError`, or NaN for that design: a failed design).
+
+Threads: the kernels run the designs (moments) and rows (extrema) of a batch on numba's
+threads, the eigen-decompositions and inverses of a large batch are split over as many
+Python threads (LAPACK releases the GIL); ``numba.set_num_threads(1)`` makes it serial, with
+the same numbers (each design is computed alone either way). See
+:mod:`tvaopt.solvers._threads`.
 """
 
 from __future__ import annotations
