@@ -123,11 +123,15 @@ def main() -> None:
     batch = cases(B, rng)
     per_ds = {}
     for name, model, d, ms in batch:
-        t = {}
-        for n in (1, threads):
-            numba.set_num_threads(n)
-            t[n] = best_time(lambda m=model, d=d, ms=ms: evaluate(m, d, SPEEDS, ms),
-                             args.repeats) / (B * S)
+        t = {1: np.inf, threads: np.inf}
+        evaluate(model, d, SPEEDS, ms)
+        for _ in range(args.repeats):  # interleaved, so a drift of the machine hits both
+            for n in t:
+                numba.set_num_threads(n)
+                t0 = time.perf_counter()
+                evaluate(model, d, SPEEDS, ms)
+                t[n] = min(t[n], (time.perf_counter() - t0) / (B * S))
+        numba.set_num_threads(threads)
         per_ds[name] = t[threads]
         print(f"  {name:12s} {', '.join(ms):30s} {t[1] * 1e6:7.2f} us (1 thread) "
               f"{t[threads] * 1e6:7.2f} us ({threads} threads)")
