@@ -197,3 +197,16 @@ def test_static_start_tangent_is_the_derivative_of_the_static_forces():
             _static_residual(xm, omega, iv, row, sc, w, rm)
             fd[:, j] = (rp - rm) / (2 * h)
         np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(fd)))
+
+
+def test_omitted_kind_parameters_take_the_documented_defaults():
+    """A friction element given only its level has no centrifugal growth, a 1 mrad stick
+    twist and no clearance; a stop given only its angle a 1e6 N m/rad contact: what
+    ``tvaopt schema`` and the problem files' comments promise."""
+    m = from_dict({"name": "r", "engine": "a", "inertias": [{"name": "a", "J": 1.0}],
+                   "couplings": [{"name": "F", "between": ["a", "drive"], "k": 100.0,
+                                  "c": 0.0, "kind": ["friction", "stop"], "friction": "T0",
+                                  "stop_angle": 0.1}]})
+    assert {k: m.defaults[k] for k in ("F.mu_r", "F.slip", "F.clearance",
+                                       "F.stop_stiffness")} == {
+        "F.mu_r": 0.0, "F.slip": 1e-3, "F.clearance": 0.0, "F.stop_stiffness": 1e6}
