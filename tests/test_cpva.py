@@ -203,3 +203,18 @@ def test_two_pendulum_sets_through_both_integrators():
     assert np.min(iv["ptp_phi_b"]) > 0.01  # the second set swings
     for m in ms:
         np.testing.assert_allclose(co[m], iv[m], rtol=1e-6, err_msg=m)
+
+
+@pytest.mark.parametrize("path", ["circular", "epicycloidal"])
+def test_path_slopes_are_the_derivatives_of_the_path_terms(path):
+    """A' and B' of every path against central differences of A and B in phi (the
+    equations of motion use both: a wrong slope is a wrong Coriolis-like term)."""
+    from tvaopt.model.pendulums import PATH_IDS
+    pid = PATH_IDS[path]
+    for r, order, phi in ((0.03, 3.0, 0.2), (0.05, 1.5, -0.35), (0.02, 6.0, 0.05)):
+        h = 1e-6
+        _, da, _, db = path_terms(pid, phi, r, order)
+        ap, _, bp, _ = path_terms(pid, phi + h, r, order)
+        am, _, bm, _ = path_terms(pid, phi - h, r, order)
+        assert da == pytest.approx((ap - am) / (2 * h), rel=1e-6, abs=1e-12)
+        assert db == pytest.approx((bp - bm) / (2 * h), rel=1e-6, abs=1e-12)
