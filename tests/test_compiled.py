@@ -221,3 +221,31 @@ def test_first_step_is_scipys_select_initial_step():
                                    np.empty(ns), omega, iv, row, sc, w, y0, sig, nsys, 1)
         ref = select_initial_step(fun, 0.0, z, 0.6, max_step, f0, 1, 4, rtol, atol)
         assert mine == pytest.approx(ref, rel=1e-12)
+
+
+def test_elements_on_two_couplings_through_both_integrators():
+    """Nonlinear elements on different couplings (a two-stage spring between the flywheels,
+    end stops in the clutch): each element acts on its own coupling. Compiled against the
+    ivp solver's separate right-hand side (DOP853, tight), std and ptp of both torques."""
+    from tvaopt.model import from_dict
+    model = from_dict({
+        "name": "two_elements", "engine": "p",
+        "inertias": [{"name": "p", "J": "Jp"}, {"name": "s", "J": "Js"},
+                     {"name": "g", "J": 0.3}],
+        "couplings": [
+            {"name": "Tf", "between": ["p", "s"], "k": "k1", "c": "c1", "kind": "two_stage",
+             "k2": 40000.0, "theta1": 0.02},
+            {"name": "Tc", "between": ["s", "g"], "k": 30000.0, "c": 5.0, "kind": "stop",
+             "stop_angle": 0.004, "stop_stiffness": 2e5},
+            {"name": "Tg", "between": ["g", "drive"], "k": "kv", "c": "cv"}],
+        "defaults": {"kv": 1e5, "cv": 0.1}})
+    d = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
+    ms = ["std_Tg", "ptp_Tg", "std_Tc", "ptp_Tf"]
+    a, _ = evaluate(model, d, [900.0, 1500.0], ms, solver="compiled", rtol=1e-10, atol=1e-12)
+    b, _ = evaluate(model, d, [900.0, 1500.0], ms, solver="ivp", method="DOP853", rtol=1e-10,
+                    atol=1e-12)
+    for m in ms:
+        np.testing.assert_allclose(a[m], b[m], rtol=1e-6)
+    lin, _ = evaluate(model.linearised(), d, [900.0, 1500.0], ["std_Tc", "std_Tg"])
+    for m in ("std_Tc", "std_Tg"):  # both elements act: the response is not the linear one
+        assert np.all(np.abs(a[m] / lin[m] - 1) > 1e-3)
