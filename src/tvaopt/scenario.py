@@ -18,6 +18,8 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+import numpy as np
+
 from tvaopt._validate import as_finite_array, check_choice, check_positive
 from tvaopt.errors import InputError, pop_options
 from tvaopt.model.excitation import EngineOrder, EngineTorque, LoadDrive
@@ -66,6 +68,10 @@ class Scenario:
     def duration(self) -> float:
         """Length of the observation window [s]."""
         return self.t_end - self.t_start
+
+    def time_grid(self) -> np.ndarray:
+        """The default output times [s]: uniform at :attr:`sample_rate` over ``[0, t_end]``."""
+        return np.linspace(0.0, self.t_end, round(self.t_end * self.sample_rate) + 1)
 
     def with_(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again)."""

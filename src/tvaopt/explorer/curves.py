@@ -85,18 +85,14 @@ def _exact_series(problem: Any, params: dict[str, np.ndarray], speed: float,
     is the exact one (what :func:`tvaopt.simulate` gives design by design: the same
     closed form on the same grid); ``None`` for other solvers."""
     from tvaopt.solvers import exact
-    from tvaopt.solvers._forcing import Outputs
     scen, model = problem.spec.scenario, problem.model
     if problem.spec.solver != "exact" or scen.response != "transient":
         return None
     omega = float(rpm_to_rad_s(speed))
-    t = np.linspace(0.0, scen.t_end, round(scen.t_end * scen.sample_rate) + 1)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
         system = model.assemble(params, np.array([omega]))
         rows = system.signal_rows([model.canonical_signal(s) for s in signals])
-        es, ok = exact.transient_expsum(system, np.full((1, 1), omega), scen,
-                                        Outputs.signals(system, rows))
-        return es.on_grid(t), ok
+        return exact.signal_series(system, omega, scen, scen.time_grid(), rows)
 
 
 def time_histories(problem: Any, X: np.ndarray, speed: float, signals: Sequence[str],

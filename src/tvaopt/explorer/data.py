@@ -103,7 +103,7 @@ def explorer_data(panels: Sequence[Panel], *, max_designs: int = 40, columns: in
         signals = history_signals(p0)
         scen = p0.spec.scenario
         jp["history"] = {"t_start": 0.0, "t_end": scen.t_end, "columns": columns,
-                         "n_samples": round(scen.t_end * scen.sample_rate) + 1,
+                         "n_samples": scen.time_grid().size,
                          "signals": [{"name": s, "unit": unit_of(s),
                                       "label": measure_label(s, unit_of(s), style="html")}
                                      for s in signals]}

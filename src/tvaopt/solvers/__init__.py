@@ -189,7 +189,7 @@ def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
     if next(iter(p.values())).shape[0] != 1:
         raise InputError("params", "a batch", "one design for simulate()")
     if t is None:
-        t = np.linspace(0.0, scenario.t_end, round(scenario.t_end * scenario.sample_rate) + 1)
+        t = scenario.time_grid()
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0) or t[0] < 0 \
             or not np.all(np.isfinite(t)):

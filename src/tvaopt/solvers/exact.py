@@ -254,9 +254,18 @@ def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.nd
     ``t`` (design 0, one speed)."""
     w = np.full((1, 1), float(omega))
     states, ok = transient_expsum(system, w, scenario, Outputs.states(system))
-    sig, _ = transient_expsum(system, w, scenario, Outputs.signals(system, rows))
     if not ok[0]:
         raise SimulationError("exact solver: the eigenbasis of this design is defective "
                               "(damping at critical); use solver 'compiled' or 'ivp'")
-    t = np.asarray(t, dtype=float)
-    return states.on_grid(t)[0], sig.on_grid(t)[0]
+    sig, _ = signal_series(system, omega, scenario, t, rows)
+    return states.on_grid(np.asarray(t, dtype=float))[0], sig[0]
+
+
+def signal_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray,
+                  rows: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Signals ``rows`` (B, K, N) of every design of ``system`` at one speed ``omega``
+    [rad/s], at times ``t``, and ok (B,): False where the eigenbasis is defective (those
+    rows are not meaningful)."""
+    sig, ok = transient_expsum(system, np.full((1, 1), float(omega)), scenario,
+                               Outputs.signals(system, rows))
+    return sig.on_grid(np.asarray(t, dtype=float)), ok
