@@ -17,6 +17,18 @@ import numpy as np
 from tvaopt.errors import InputError
 from tvaopt.model.couplings import DRIVE
 
+
+def inverse_mass(M: np.ndarray) -> np.ndarray:
+    """Inverse (B, n, n) of the mass matrices ``M`` (B, n, n): the reciprocal diagonal where
+    every ``M`` is diagonal (networks without pendulums; the same numbers as LU's inverse),
+    else ``np.linalg.inv``."""
+    n = M.shape[-1]
+    diag = np.diagonal(M, axis1=-2, axis2=-1)
+    if np.count_nonzero(M) > np.count_nonzero(diag):
+        return np.linalg.inv(M)
+    with np.errstate(divide="ignore"):
+        return np.eye(n) * (1.0 / diag)[..., None, :]
+
 if TYPE_CHECKING:
     from tvaopt.model.network import Drivetrain, LinearSystem
 
@@ -52,8 +64,9 @@ def assemble(model: Drivetrain, params: dict[str, np.ndarray], omega: Any = None
     for cpl in model.couplings:
         e = _coupling_vector(model, cpl, p, batch)
         vectors[cpl.name] = e
-        _scatter(K, drive_k, e, p[cpl.k], cpl.b == DRIVE)
-        _scatter(C, drive_c, e, p[cpl.c], cpl.b == DRIVE)
+        ends = sorted({i for i in (model.index(cpl.a), model.index(cpl.b)) if i is not None})
+        _scatter(K, drive_k, e, p[cpl.k], cpl.b == DRIVE, ends)
+        _scatter(C, drive_c, e, p[cpl.c], cpl.b == DRIVE, ends)
     engine = np.zeros(n)
     engine[model.index(model.engine_on)] = 1.0
     mean_force = np.broadcast_to(engine, (batch, n)).copy()
@@ -89,14 +102,18 @@ def _coupling_vector(model: Drivetrain, cpl: Any, p: dict[str, np.ndarray], batc
 
 
 def _scatter(mat: np.ndarray, vec: np.ndarray, e: np.ndarray, value: np.ndarray,
-             to_drive: bool) -> None:
+             to_drive: bool, nonzero: list[int]) -> None:
     """Add a two-terminal element of ``value`` (B,) with coupling vector ``e`` (B, n).
 
     :math:`\\mathbf K \\mathrel{+}= k\\,\\mathbf e\\mathbf e^T`; an element ending at the drive
     also forces the network through ``vec`` (:math:`+k\\,\\mathbf e\\,\\delta\\varphi_v`).
-    One function for M, C and K alike.
+    One function for M, C and K alike. Only the entries of ``nonzero`` (the columns where
+    ``e`` can be non-zero: the coupling's one or two inertias) are touched; the others would
+    add exact zeros.
     """
-    mat += value[:, None, None] * e[:, :, None] * e[:, None, :]
+    for i in nonzero:
+        for j in nonzero:
+            mat[:, i, j] += value * e[:, i] * e[:, j]
     if to_drive:
         vec += value[:, None] * e
 
@@ -129,7 +146,7 @@ def _outputs(model: Drivetrain, p: dict[str, np.ndarray], s: dict[str, np.ndarra
         r, v = rows[model.road.name], model.index(model.road.on)
         ov[:, r, v] = p[model.road.c]
         om[:, r] = 1.0 / s[model.road.on]
-    Minv = np.linalg.inv(M)
+    Minv = inverse_mass(M)
     MK, MC = Minv @ K, Minv @ C
     for i, name in enumerate(model.inertia_names):
         ov[:, rows[f"vel_{name}"], i] = 1.0

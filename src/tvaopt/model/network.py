@@ -32,6 +32,7 @@ import numpy as np
 
 from tvaopt._validate import as_finite_array
 from tvaopt.errors import InputError, unknown_name
+from tvaopt.model.assembly import inverse_mass
 from tvaopt.model.couplings import DRIVE, Coupling
 from tvaopt.model.pendulums import MAX_ORDER, Pendulum
 
@@ -142,7 +143,7 @@ class LinearSystem:
         r"""First-order system matrix (B, 2n, 2n) of :math:`\dot z = A z + \dots`,
         :math:`z = (x, \dot x)`: :math:`A = [[0, I], [-M^{-1}K, -M^{-1}C]]` (Eq. 2)."""
         n = self.dof
-        Minv = np.linalg.inv(self.M)
+        Minv = inverse_mass(self.M)
         A = np.zeros((self.batch, 2 * n, 2 * n))
         A[:, :n, n:] = np.eye(n)
         A[:, n:, :n] = -Minv @ self.K

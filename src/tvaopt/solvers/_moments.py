@@ -86,11 +86,12 @@ def _solve(Z: np.ndarray, F: np.ndarray, X: np.ndarray) -> None:
     A zero pivot (an undamped resonance) gives non-finite ``X``, flagged by the caller.
     """
     n = Z.shape[0]
-    for col in range(n):
-        piv, best = col, abs(Z[col, col])
+    for col in range(n):  # pivot: the largest |re| + |im|, as LAPACK's izamax
+        piv, best = col, abs(Z[col, col].real) + abs(Z[col, col].imag)
         for r in range(col + 1, n):
-            if abs(Z[r, col]) > best:
-                piv, best = r, abs(Z[r, col])
+            size = abs(Z[r, col].real) + abs(Z[r, col].imag)
+            if size > best:
+                piv, best = r, size
         if piv != col:
             for c in range(col, n):
                 Z[col, c], Z[piv, c] = Z[piv, c], Z[col, c]
