@@ -14,6 +14,7 @@ from sensitivity_oracles import normal_moment, uniform_moment
 
 from tvaopt import InputError
 from tvaopt.sensitivity import mdr
+from tvaopt.sensitivity.problem import parse_problem
 
 PROBLEM = {"num_vars": 3, "names": ["x1", "x2", "x3"],
            "bounds": [[1.0, 0.2], [0.0, 1.0], [0.5, 0.1]], "dists": ["norm", "unif", "norm"]}
@@ -100,3 +101,28 @@ def test_zero_tolerance_zero_still_rejects_exact_zeros():
     X0 = mdr.sample(problem, 3, cut_point=[0.0, 2.0])  # F(c) = 0 exactly
     with pytest.raises(mdr.MDRUndefinedError, match="F_c"):
         mdr.analyze(problem, X0, X0[:, 0] * X0[:, 1], zero_tol=0.0)
+
+
+@pytest.mark.parametrize("cut", [None, [1.1, -0.3, 1.95]])
+def test_log_cumulants_are_the_cumulants_of_an_additive_log(cut):
+    """ln F = sum_k (a_k x_k + q_k x_k^2), x_k ~ N(mu_k, sigma_k^2): MDR's approximation
+    of ln F is exact (a sum of univariate terms), and with x = mu + sigma z each term is
+    const + A z + Q z^2, whose cumulants are Q, A^2 + 2Q^2, 6A^2 Q + 8Q^3 and
+    48A^2 Q^2 + 48Q^4 (from K(t) = -ln(1 - 2Qt)/2 + A^2 t^2 / (2(1 - 2Qt))); the 10-point
+    Gauss-Hermite rule integrates the degree <= 8 powers exactly. The robust statistics
+    (quantiles of F, :mod:`tvaopt.problems.robust`) are built on these."""
+    mu, sigma = np.array([1.0, 0.0, 2.0]), np.array([0.2, 1.0, 0.1])
+    a, q = np.array([0.5, -0.4, 1.0]), np.array([0.3, 0.1, -0.5])
+    problem = {"num_vars": 3, "names": ["x1", "x2", "x3"],
+               "bounds": [[m, s] for m, s in zip(mu, sigma)], "dists": ["norm"] * 3}
+    X = mdr.sample(problem, N=10, cut_point=cut)
+    Y = np.exp(X @ a + X**2 @ q)[:, None]
+    weights = parse_problem(problem, where="test").gauss(10)[1]
+    got = mdr.log_cumulants(weights, Y)[:, 0]
+    A, Q = (a + 2 * q * mu) * sigma, q * sigma**2
+    const = a * mu + q * mu**2
+    want = [np.sum(const + Q), np.sum(A**2 + 2 * Q**2), np.sum(6 * A**2 * Q + 8 * Q**3),
+            np.sum(48 * A**2 * Q**2 + 48 * Q**4)]
+    np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(mdr.log_cumulants(weights, Y, order=2)[:, 0], want[:2],
+                               rtol=1e-10)
