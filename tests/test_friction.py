@@ -210,3 +210,40 @@ def test_omitted_kind_parameters_take_the_documented_defaults():
     assert {k: m.defaults[k] for k in ("F.mu_r", "F.slip", "F.clearance",
                                        "F.stop_stiffness")} == {
         "F.mu_r": 0.0, "F.slip": 1e-3, "F.clearance": 0.0, "F.stop_stiffness": 1e6}
+
+
+def _geared_absorber(kind: dict) -> dict:
+    """An engine inertia, a gear stage of ratio 2 to a second inertia (speed factor 1/2)
+    that drives the load, and a side absorber on that second inertia (its coupling carries
+    no mean torque, so the static start leaves it untwisted)."""
+    return {"name": "geared_absorber", "engine": "p",
+            "inertias": [{"name": "p", "J": 1.0}, {"name": "g", "J": 0.5},
+                         {"name": "a", "J": 0.05}],
+            "couplings": [{"name": "T1", "between": ["p", "g"], "k": 2e4, "c": 20.0,
+                           "ratio": 2.0},
+                          {"name": "Tg", "between": ["g", "drive"], "k": 1e5, "c": 1.0},
+                          {"name": "Ta", "between": ["g", "a"], "k": "ka", "c": 0.5, **kind}]}
+
+
+@pytest.mark.parametrize("solver", ["compiled", "ivp"])
+def test_centrifugal_friction_takes_the_speed_of_its_geared_inertia(solver):
+    """A friction element that never leaves its stick phase is the stiffness
+    T_f / slip with T_f = T0 + mu_r (s Omega)^2, s the speed factor of its coupling's first
+    inertia (here 1/2, behind the gear stage): the nonlinear network then equals the linear
+    one with that stiffness added, solved by the exact solver, speed by speed."""
+    T0, mu_r, slip, ka = 50.0, 2e-3, 0.05, 3000.0
+    nonlinear = from_dict(_geared_absorber({"kind": "friction", "friction": T0,
+                                            "mu_r": mu_r, "slip": slip}))
+    linear = from_dict(_geared_absorber({}))
+    ms = ["std_Ta", "std_Tg", "mean_Ta"]
+    options = {"rtol": 1e-10, "atol": 1e-12} | ({"method": "DOP853"} if solver == "ivp" else {})
+    for rpm in (900.0, 1800.0):
+        k_stick = (T0 + mu_r * (0.5 * rpm * np.pi / 30) ** 2) / slip
+        got, _ = evaluate(nonlinear, {"ka": ka}, [rpm], ms + ["ptp_twist_Ta"], solver=solver,
+                          **options)
+        assert got["ptp_twist_Ta"][0, 0] < slip  # in stick throughout: the premise holds
+        want, _ = evaluate(linear, {"ka": ka + k_stick}, [rpm], ms, solver="exact")
+        np.testing.assert_allclose(got["std_Ta"], want["std_Ta"], rtol=1e-6)
+        np.testing.assert_allclose(got["std_Tg"], want["std_Tg"], rtol=1e-6)
+        np.testing.assert_allclose(got["mean_Ta"], want["mean_Ta"],
+                                   atol=1e-6 * want["std_Ta"][0, 0])
