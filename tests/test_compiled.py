@@ -249,3 +249,21 @@ def test_elements_on_two_couplings_through_both_integrators():
     lin, _ = evaluate(model.linearised(), d, [900.0, 1500.0], ["std_Tc", "std_Tg"])
     for m in ("std_Tc", "std_Tg"):  # both elements act: the response is not the linear one
         assert np.all(np.abs(a[m] / lin[m] - 1) > 1e-3)
+
+
+def test_element_states_are_held_to_the_tighter_tolerance():
+    """A friction slider's position is a memory whose errors never decay, so the compiled
+    integrator holds element states :data:`~tvaopt.solvers._dopri.ELEMENT_TOLERANCE` tighter
+    (its docstring). ``dmf_arc_spring`` at 1900 rpm, rtol 1e-9 against the same solver at
+    rtol 1e-12: measured 4e-9 to 9e-9 relative (std and ptp); with the slider at the plain
+    tolerance, or the tightening applied to the wrong states, 2e-7 to 1.2e-6."""
+    from tvaopt import load_problem
+    p = load_problem("dmf_arc_spring", speed=1900.0)
+    params = {k: np.atleast_1d(float(v)) for k, v in
+              (p.named_designs["nominal"] | p.spec.parameters).items()}
+    ms = ["std_Tg", "std_Tf", "ptp_Tg"]
+    run = {"scenario": p.spec.scenario, "solver": "compiled"}
+    ref, _ = evaluate(p.model, params, [1900.0], ms, rtol=1e-12, atol=1e-14, **run)
+    got, _ = evaluate(p.model, params, [1900.0], ms, rtol=1e-9, atol=1e-11, **run)
+    for m in ms:
+        assert abs(got[m][0, 0] / ref[m][0, 0] - 1) < 5e-8, m
