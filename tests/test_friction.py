@@ -239,7 +239,7 @@ def test_centrifugal_friction_takes_the_speed_of_its_geared_inertia(solver):
     options = {"rtol": 1e-10, "atol": 1e-12} | ({"method": "DOP853"} if solver == "ivp" else {})
     for rpm in (900.0, 1800.0):
         k_stick = (T0 + mu_r * (0.5 * rpm * np.pi / 30) ** 2) / slip
-        got, _ = evaluate(nonlinear, {"ka": ka}, [rpm], ms + ["ptp_twist_Ta"], solver=solver,
+        got, _ = evaluate(nonlinear, {"ka": ka}, [rpm], [*ms, "ptp_twist_Ta"], solver=solver,
                           **options)
         assert got["ptp_twist_Ta"][0, 0] < slip  # in stick throughout: the premise holds
         want, _ = evaluate(linear, {"ka": ka + k_stick}, [rpm], ms, solver="exact")

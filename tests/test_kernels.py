@@ -206,3 +206,48 @@ def test_threads_do_not_change_the_numbers():
         numba.set_num_threads(old)
     for m in ms:
         np.testing.assert_array_equal(one[m], many[m])
+
+
+def _inverses_in_a_fork(parts: list, queue) -> None:
+    import numba
+
+    from tvaopt.solvers._threads import thread_map
+    numba.set_num_threads(2)  # as a worker takes its share of the cores (worker_init)
+    queue.put(thread_map(np.linalg.inv, parts))
+
+
+def test_a_forked_worker_makes_its_own_thread_pool():
+    """A study's worker is forked from a run that may already have split LAPACK calls over
+    its thread pool (configs are checked by evaluating designs); the parent's threads do not
+    exist in the child, so the child must make its own pool rather than queue work on one
+    whose threads are gone (it would wait forever)."""
+    import multiprocessing
+    import threading
+
+    import numba
+
+    from tvaopt.solvers._threads import thread_map
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one core: thread_map runs serially")
+    old = numba.get_num_threads()
+    numba.set_num_threads(2)
+    try:
+        parts = list(np.random.default_rng(9).normal(size=(2, 3, 6, 6)))
+        # the parent's pool, with both its threads started (two tasks that wait for each
+        # other) and idle: a pool whose threads are all idle starts no new one for new work
+        both = threading.Barrier(2, timeout=30)
+        assert thread_map(lambda i: both.wait() >= 0 and i, [0, 1]) == [0, 1]
+        ctx = multiprocessing.get_context("fork")
+        queue = ctx.Queue()
+        child = ctx.Process(target=_inverses_in_a_fork, args=(parts, queue))
+        child.start()
+        try:
+            got = queue.get(timeout=20)
+        finally:
+            child.join(timeout=5)
+            if child.is_alive():
+                child.kill()
+        for a, p in zip(got, parts, strict=True):
+            np.testing.assert_array_equal(a, np.linalg.inv(p))
+    finally:
+        numba.set_num_threads(old)

@@ -114,7 +114,7 @@ def test_log_cumulants_are_the_cumulants_of_an_additive_log(cut):
     mu, sigma = np.array([1.0, 0.0, 2.0]), np.array([0.2, 1.0, 0.1])
     a, q = np.array([0.5, -0.4, 1.0]), np.array([0.3, 0.1, -0.5])
     problem = {"num_vars": 3, "names": ["x1", "x2", "x3"],
-               "bounds": [[m, s] for m, s in zip(mu, sigma)], "dists": ["norm"] * 3}
+               "bounds": [[m, s] for m, s in zip(mu, sigma, strict=True)], "dists": ["norm"] * 3}
     X = mdr.sample(problem, N=10, cut_point=cut)
     Y = np.exp(X @ a + X**2 @ q)[:, None]
     weights = parse_problem(problem, where="test").gauss(10)[1]
