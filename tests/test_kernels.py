@@ -194,7 +194,8 @@ def test_threads_do_not_change_the_numbers():
     std and ptp of a batch large enough to be split over the threads."""
     import numba
     rng = np.random.default_rng(6)
-    d = {k: rng.uniform(lo, hi, 60) for k, (lo, hi) in TABLE3_BOUNDS.items()}
+    d = {k: rng.uniform(lo, hi, 300) for k, (lo, hi) in TABLE3_BOUNDS.items()}
+    assert 300 * 6**3 >= exact.SPLIT_WORK  # the eigen-decompositions are split
     speeds, ms = [700.0, 1250.0, 1950.0], ["std_Tg", "ptp_Tg", "std_Tf", "ptp_twist"]
     old = numba.get_num_threads()
     try:

@@ -83,10 +83,16 @@ def mode_condition(lam: np.ndarray, V: np.ndarray, Vinv: np.ndarray) -> np.ndarr
         return np.sum(_scaled_inverse(lam, V, Vinv), axis=-1)
 
 
-SPLIT_WORK = 4096
-"""Designs x (2n)^3 above which a batch's eigen-decompositions and inverses are split over
-the threads (:func:`tvaopt.solvers._threads.thread_map`); smaller batches cost less than a
-thread's start-up."""
+SPLIT_WORK = 50_000
+"""Designs x (2n)^3 above which a batch's eigen-decompositions are split over the threads
+(:func:`tvaopt.solvers._threads.thread_map`). Measured on 2 cores (``np.linalg.eig`` of
+random matrices, split / serial): 100 x 4x4 0.48 / 0.42 ms, 100 x 6x6 0.88 / 0.77 ms (a
+thread's start-up is more than the work), 2000 x 4x4 5.6 / 8.1 ms, 100 x 16x16 3.9 / 4.9 ms,
+100 x 32x32 13.5 / 25.8 ms."""
+SPLIT_INVERSE_SIZE = 32
+"""Smallest basis (2n) whose inverses are split as well (past :data:`SPLIT_WORK`): smaller
+ones gain nothing (1000 x 16x16 10.8 / 10.4 ms split / serial, 20000 x 4x4 17.2 / 12.4 ms;
+100 x 32x32 3.5 / 6.1 ms)."""
 
 
 def _split(A: np.ndarray) -> list[np.ndarray]:
@@ -107,7 +113,8 @@ def _eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _inverse(V: np.ndarray) -> np.ndarray:
     try:
-        parts = thread_map(np.linalg.inv, _split(V))
+        chunks = _split(V) if V.shape[-1] >= SPLIT_INVERSE_SIZE else [V]
+        parts = thread_map(np.linalg.inv, chunks)
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
     except np.linalg.LinAlgError:  # an exactly singular basis: invert design by design
         out = np.full_like(V, np.nan)
