@@ -69,13 +69,20 @@ EPS = float(np.finfo(float).eps)
 
 
 @njit(cache=True)
+def _phi1_series(x: complex) -> complex:
+    """:math:`\\varphi_1(x) = \\sum_k x^k/(k+1)!`, 14 terms (for :math:`|x| <`
+    :data:`SERIES_RADIUS`)."""
+    acc = complex(_INV_FACT[13])
+    for k in range(12, -1, -1):
+        acc = acc * x + _INV_FACT[k]
+    return acc
+
+
+@njit(cache=True)
 def phi1_of(x: complex, ex: complex) -> complex:
     """:math:`\\varphi_1(x) = (e^x - 1)/x` given ``ex`` = :math:`e^x` (series near 0)."""
-    if abs(x) < SERIES_RADIUS:
-        acc = complex(_INV_FACT[13])
-        for k in range(12, -1, -1):
-            acc = acc * x + _INV_FACT[k]
-        return acc
+    if x.real * x.real + x.imag * x.imag < SERIES_RADIUS * SERIES_RADIUS:
+        return _phi1_series(x)
     return (ex - 1.0) / x
 
 
@@ -121,11 +128,12 @@ def pair_weight(mp: complex, mq: complex, ep: complex, eq: complex, T: float,
     :math:`|x|`, so there :math:`e^x` is taken directly from the sum.
     """
     x = (mp + mq) * T
-    if abs(x) < SERIES_RADIUS:
-        return phi1_of(x, 1.0 + 0j)
+    x2 = x.real * x.real + x.imag * x.imag  # |x|^2: the branches without a square root
+    if x2 < SERIES_RADIUS * SERIES_RADIUS:
+        return _phi1_series(x)
     if scale < 0:
         scale = abs(mp) + abs(mq)
-    if abs(x) < 0.5 * scale * T:
+    if x2 < (0.5 * scale * T) ** 2:
         return (np.exp(x) - 1.0) / x
     return (ep * eq - 1.0) / x
 
