@@ -17,6 +17,9 @@ import numpy as np
 from tvaopt.errors import InputError
 from tvaopt.model.couplings import DRIVE
 
+if TYPE_CHECKING:
+    from tvaopt.model.network import Drivetrain, LinearSystem
+
 
 def inverse_mass(M: np.ndarray) -> np.ndarray:
     """Inverse (B, n, n) of the mass matrices ``M`` (B, n, n): the reciprocal diagonal where
@@ -28,9 +31,6 @@ def inverse_mass(M: np.ndarray) -> np.ndarray:
         return np.linalg.inv(M)
     with np.errstate(divide="ignore"):
         return np.eye(n) * (1.0 / diag)[..., None, :]
-
-if TYPE_CHECKING:
-    from tvaopt.model.network import Drivetrain, LinearSystem
 
 
 def _rows(model: Drivetrain, p: dict[str, np.ndarray], omega: Any
@@ -62,9 +62,8 @@ def assemble(model: Drivetrain, params: dict[str, np.ndarray], omega: Any = None
         M[:, i, i] = p[inertia.J]
     vectors = {}
     for cpl in model.couplings:
-        e = _coupling_vector(model, cpl, p, batch)
+        e, ends = _coupling_vector(model, cpl, p, batch)
         vectors[cpl.name] = e
-        ends = sorted({i for i in (model.index(cpl.a), model.index(cpl.b)) if i is not None})
         _scatter(K, drive_k, e, p[cpl.k], cpl.b == DRIVE, ends)
         _scatter(C, drive_c, e, p[cpl.c], cpl.b == DRIVE, ends)
     engine = np.zeros(n)
@@ -90,15 +89,17 @@ def assemble(model: Drivetrain, params: dict[str, np.ndarray], omega: Any = None
 
 
 def _coupling_vector(model: Drivetrain, cpl: Any, p: dict[str, np.ndarray], batch: int
-                     ) -> np.ndarray:
+                     ) -> tuple[np.ndarray, list[int]]:
     """:math:`\\partial\\theta/\\partial\\mathbf x` of a coupling, (B, n): :math:`1/n` at its
-    input inertia ``a``, -1 at its output inertia ``b`` (nothing for the drive)."""
+    input inertia ``a``, -1 at its output inertia ``b`` (nothing for the drive); and the
+    columns where it can be non-zero."""
     e = np.zeros((batch, len(model.dof_names)))
-    e[:, model.index(cpl.a)] = 1.0 / p[cpl.ratio] if cpl.ratio else 1.0
-    ib = model.index(cpl.b)
-    if ib is not None:
-        e[:, ib] -= 1.0
-    return e
+    ia, ib = model.index(cpl.a), model.index(cpl.b)
+    e[:, ia] = 1.0 / p[cpl.ratio] if cpl.ratio else 1.0
+    if ib is None:
+        return e, [ia]
+    e[:, ib] -= 1.0
+    return e, sorted({ia, ib})
 
 
 def _scatter(mat: np.ndarray, vec: np.ndarray, e: np.ndarray, value: np.ndarray,

@@ -260,19 +260,20 @@ def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.nd
     """States (2n, N) relative to the steady rotation, and signals ``rows`` (K, N), at times
     ``t`` (design 0, one speed)."""
     w = np.full((1, 1), float(omega))
-    states, ok = transient_expsum(system, w, scenario, Outputs.states(system))
+    eig = eigen(system)
+    states, ok = transient_expsum(system, w, scenario, Outputs.states(system), eig)
     if not ok[0]:
         raise SimulationError("exact solver: the eigenbasis of this design is defective "
                               "(damping at critical); use solver 'compiled' or 'ivp'")
-    sig, _ = signal_series(system, omega, scenario, t, rows)
+    sig, _ = signal_series(system, omega, scenario, t, rows, eig)
     return states.on_grid(np.asarray(t, dtype=float))[0], sig[0]
 
 
 def signal_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray,
-                  rows: list[int]) -> tuple[np.ndarray, np.ndarray]:
+                  rows: list[int], eig: tuple | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Signals ``rows`` (B, K, N) of every design of ``system`` at one speed ``omega``
     [rad/s], at times ``t``, and ok (B,): False where the eigenbasis is defective (those
-    rows are not meaningful)."""
+    rows are not meaningful). ``eig``: :func:`eigen` of ``system``, if already computed."""
     sig, ok = transient_expsum(system, np.full((1, 1), float(omega)), scenario,
-                               Outputs.signals(system, rows))
+                               Outputs.signals(system, rows), eig)
     return sig.on_grid(np.asarray(t, dtype=float)), ok
