@@ -31,6 +31,14 @@ class InputError(TvaoptError, ValueError):
         prefix = f"{where}: " if where else ""
         super().__init__(f"{prefix}{field} = {value!r} is invalid; allowed: {allowed}")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # picklable (a worker process raises it, the run reports it): rebuilt from its fields
+        return (_input_error, (self.field, self.value, self.allowed, self.where))
+
+
+def _input_error(field: str, value: Any, allowed: str, where: str | None) -> InputError:
+    return InputError(field, value, allowed, where=where)
+
 
 class SimulationError(TvaoptError, RuntimeError):
     """A simulation failed numerically (the message carries the solver's own message)."""

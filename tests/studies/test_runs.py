@@ -157,6 +157,60 @@ def test_local_processes_and_dask_equal_serial(configs, tmp_path):
     assert csv_files(serial) == csv_files(viadask)
 
 
+def test_concurrent_run_writes_on_the_workers_and_equals_serial(configs, tmp_path,
+                                                                monkeypatch):
+    import os
+
+    import tvaopt.studies.runner as runner
+    serial = tmp_path / "serial"
+    run([configs], serial, workers=1, quiet=True)
+    log = tmp_path / "writes.log"
+    real = runner.write_json
+
+    def logged(path, data):  # the workers are forked after this patch: they run it too
+        if Path(path).name == "manifest.json":  # a study's last file
+            with log.open("a") as f:
+                f.write(f"{data['study']} {os.getpid()}\n")
+        return real(path, data)
+
+    monkeypatch.setattr(runner, "write_json", logged)
+    procs = tmp_path / "procs"
+    outcomes = run([configs], procs, workers=2, quiet=True)
+    assert [o.status for o in outcomes] == ["done"] * 5
+    assert csv_files(serial) == csv_files(procs)
+    assert sorted(p.relative_to(serial).as_posix() for p in serial.rglob("*.png")) == \
+        sorted(p.relative_to(procs).as_posix() for p in procs.rglob("*.png"))
+    writers = dict(line.split() for line in log.read_text().splitlines())
+    assert sorted(writers) == sorted(o.name for o in outcomes)
+    assert str(os.getpid()) not in writers.values()  # every study written by a worker
+    order = [line.split()[0] for line in log.read_text().splitlines()]
+    for reader in ("tiny_sweep", "tiny_ts"):  # they read tiny_pareto's front
+        assert order.index("tiny_pareto") < order.index(reader)
+    manifest = json.loads((procs / "tiny_gsa" / "manifest.json").read_text())
+    assert manifest["executor"] == "processes (2)"
+    assert not [p for p in procs.iterdir() if p.name.startswith(".")]
+
+
+def test_an_input_error_in_a_workers_write_reaches_the_caller(configs, tmp_path,
+                                                             monkeypatch):
+    import tvaopt.studies.kinds.gsa as gsa_kind
+    from tvaopt.errors import InputError
+
+    def failing(cfg, results, out_root, folder):
+        (folder / "half.csv").write_text("x\n")
+        raise InputError("design", "nominal", "a design that simulates")
+
+    monkeypatch.setattr(gsa_kind, "write", failing)
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as info:
+        run([configs], out, workers=2, quiet=True)
+    err = info.value  # pickled in the worker, rebuilt here with its fields
+    assert (err.field, err.value, err.allowed) == ("design", "nominal", "a design that simulates")
+    assert err.where is not None and err.where.endswith("c_gsa.toml")
+    assert not (out / "tiny_gsa").exists()
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no partial folder
+
+
 def test_cli_evaluate_list_report(tmp_path, capsys):
     assert main(["evaluate", "dmf", "--design", "k1=12732,c1=30,Jp=1.8,Js=0.9",
                  "--speed", "800", "--json"]) == 0

@@ -120,11 +120,17 @@ class ProcessExecutor:
 
     concurrent = True
     """Tasks of several studies may run at once (:func:`tvaopt.studies.runner.run_concurrently`)."""
+    local = True
+    """The workers share this process's files: they may write studies' folders."""
 
     def __init__(self, workers: int, progress: Callable[[Task], Any] | None = None):
         self.workers = workers
         self.progress = progress
         self.name = f"processes ({workers})"
+        self.slots = workers + 1
+        """Tasks handed to the pool at once by :func:`~tvaopt.studies.runner.run_concurrently`
+        (one waiting, so a worker that finishes starts the next at once); the rest wait in
+        the run's own queue, where a study's write goes first."""
         self._pool: ProcessPoolExecutor | None = None
         self._manager: Any = None
 
@@ -240,6 +246,10 @@ class DaskExecutor:
 
     concurrent = True
     """Tasks of several studies may run at once (:func:`tvaopt.studies.runner.run_concurrently`)."""
+    local = False
+    """The cluster's workers may not see this machine's files: this process writes."""
+    slots = None
+    """All tasks go to the scheduler at once."""
 
     def submit(self, task: Task) -> Any:
         """Start a task on the cluster; returns its future."""

@@ -29,6 +29,7 @@ import os
 import shutil
 import sys
 import time
+from collections import deque
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +42,7 @@ from tvaopt.studies.config import StudyConfig
 from tvaopt.studies.executors import DaskExecutor, ProcessExecutor, SerialExecutor
 from tvaopt.studies.folders import check_output_folder, remove_stale, study_folder
 from tvaopt.studies.kinds import kind_module
+from tvaopt.studies.kinds._common import Task
 from tvaopt.studies.loading import load_config, load_configs
 
 __all__ = ["StudyOutcome", "input_digest", "is_finished", "load_config", "load_configs",
@@ -156,9 +158,11 @@ def study_tasks(cfg: StudyConfig, out: Path) -> list[Any]:
         return kind_module(cfg.kind).tasks(cfg, out)
 
 
-def write_study(cfg: StudyConfig, results: list[Any], out: Path, executor: Any,
+def write_study(cfg: StudyConfig, results: list[Any], out: Path, executor: str,
                 start: float) -> StudyOutcome:
-    """Write a computed study's folder atomically (``start``: when it started [perf_counter])."""
+    """Write a computed study's folder atomically (``executor``: the name recorded in its
+    manifest; ``start``: when the study started [s, ``time.perf_counter``, a system-wide
+    monotonic clock, so a worker process may write it])."""
     mod = kind_module(cfg.kind)
     with study_folder(out, cfg.name) as folder, _config_errors(cfg):
         summary = mod.write(cfg, results, out, folder)
@@ -171,7 +175,7 @@ def write_study(cfg: StudyConfig, results: list[Any], out: Path, executor: Any,
             "study": cfg.name, "kind": cfg.kind, "digest": input_digest(cfg, out),
             "config_digest": cfg.digest, "config": cfg.path,
             "report": cfg.report, "summary": summary, "seconds": seconds,
-            "executor": executor.name, "versions": versions()})
+            "executor": executor, "versions": versions()})
     return StudyOutcome(cfg.name, "done", seconds, summary)
 
 
@@ -186,45 +190,93 @@ def run_study(cfg: StudyConfig, out: Path, executor: Any, quiet: bool = True
         results = executor.map(tasks, lambda _t: bar.update(1))
     finally:
         bar.close()
-    return write_study(cfg, results, out, executor, start)
+    return write_study(cfg, results, out, executor.name, start)
+
+
+@dataclass
+class _Study:
+    """A study of :func:`run_concurrently` between its start and its folder being written."""
+
+    cfg: StudyConfig
+    start: float
+    futures: list[Any]  # one per task, None until submitted
+    computed: bool = False  # all tasks done, its write queued or running
+    writing: Any = None  # the future of its write, once submitted
 
 
 def run_concurrently(configs: Sequence[StudyConfig], out: Path, executor: Any,
                      quiet: bool = True) -> dict[str, StudyOutcome]:
     """Run studies with their tasks on the workers all at once, as dependencies allow.
 
-    A study's tasks are submitted as soon as the studies it reads are written; the first
-    study (in the given order) whose tasks have all finished is written, in this process,
-    while the workers go on with the others. Both cores stay busy when one study alone would
-    leave one idle. Each task seeds itself, so the files equal those of a serial run; a
-    study's ``seconds`` is then the time from its start to its folder being written.
+    A study's tasks are queued as soon as the studies it reads are written. Tasks go to the
+    workers as they free up (at most ``executor.slots`` at once; ``None``: all at once), a
+    study's write first: the studies that read it start as early as possible. When the
+    executor's workers share this machine's files (``executor.local``: local processes),
+    each study is written by a worker, so this process only schedules and the cores
+    compute and write alike (the paper run wrote 8 s of CSVs and figures in this process,
+    a third process on two cores); on a Dask cluster this process writes, as it finishes
+    each study. Each task seeds itself, so the files equal those of a serial run; a study's
+    ``seconds`` is the time from its start to its folder being written.
     """
     from tqdm import tqdm
     in_run = {c.name for c in configs}
     waiting = list(configs)
-    running: dict[str, tuple[StudyConfig, list[Any], float]] = {}
+    studies: dict[str, _Study] = {}
+    computing: deque[tuple[_Study, int, Any]] = deque()  # tasks not yet submitted
+    writes: deque[tuple[_Study, Any]] = deque()  # write tasks not yet submitted
+    in_flight: set[Any] = set()
     outcomes: dict[str, StudyOutcome] = {}
+    slots = getattr(executor, "slots", None)
+    local = getattr(executor, "local", False)
     bar = tqdm(total=0, desc="tasks", unit="task", disable=quiet, leave=True)
-    n_written = 0  # tasks of the studies already written
     try:
-        while waiting or running:
+        while waiting or studies:
             for cfg in list(waiting):
                 if all(d not in in_run or d in outcomes for d in cfg.depends_on):
                     tasks = study_tasks(cfg, out)
-                    running[cfg.name] = (cfg, [executor.submit(t) for t in tasks],
-                                         time.perf_counter())
+                    st = _Study(cfg, time.perf_counter(), [None] * len(tasks))
+                    studies[cfg.name] = st
+                    computing.extend((st, i, t) for i, t in enumerate(tasks))
                     bar.total += len(tasks)
                     waiting.remove(cfg)
-            ready = [n for n, (_, fs, _) in running.items() if all(f.done() for f in fs)]
-            if not ready:
-                executor.wait_any([f for _, fs, _ in running.values() for f in fs])
-                bar.n = n_written + sum(f.done() for _, fs, _ in running.values() for f in fs)
+            progressed = False
+            for name, st in list(studies.items()):
+                if st.computed:
+                    if st.writing is not None and st.writing.done():
+                        outcomes[name] = st.writing.result()  # a worker's error is raised here
+                        del studies[name]
+                        progressed = True
+                    continue
+                if any(f is None or not f.done() for f in st.futures):
+                    continue
+                results = [f.result() for f in st.futures]  # a worker's error is raised here
+                progressed = True
+                st.computed = True
+                if local:  # a write task, submitted before any computation
+                    writes.append((st, Task(write_study, (st.cfg, results, out, executor.name,
+                                                          st.start), f"write {name}")))
+                else:
+                    outcomes[name] = write_study(st.cfg, results, out, executor.name, st.start)
+                    del studies[name]
+            in_flight = {f for f in in_flight if not f.done()}
+            while (writes or computing) and (slots is None or len(in_flight) < slots):
+                if writes:
+                    st, task = writes.popleft()
+                    st.writing = executor.submit(task)
+                    in_flight.add(st.writing)
+                else:
+                    st, i, task = computing.popleft()
+                    st.futures[i] = executor.submit(task)
+                    in_flight.add(st.futures[i])
+                progressed = True
+            if not progressed:
+                if not in_flight:  # load_configs rejects dependency cycles
+                    raise RuntimeError(f"studies {sorted(studies)} wait for nothing")
+                executor.wait_any(list(in_flight))
+                bar.n = bar.total - len(computing) - sum(
+                    1 for st in studies.values() for f in st.futures
+                    if f is not None and not f.done())
                 bar.refresh()
-                continue
-            cfg, futures, start = running.pop(ready[0])
-            results = [f.result() for f in futures]  # a worker's error is raised here
-            outcomes[cfg.name] = write_study(cfg, results, out, executor, start)
-            n_written += len(futures)
     finally:
         bar.close()
     return outcomes
@@ -269,6 +321,7 @@ def run(paths: Sequence[str | Path], out: str | Path, *, workers: int | None = N
         outcomes = [done.get(c.name, StudyOutcome(c.name, "skipped")) for c in configs]
     except BaseException:
         executor.abort()  # Ctrl-C or an error: stop the workers now, do not wait for them
+        remove_stale(out)  # the partial folders of studies the stopped workers were writing
         raise
     executor.close()
     if report:
