@@ -245,3 +245,13 @@ def test_a_design_missing_variables_names_them_all():
     p = load_problem("dmf", speed=800)
     with pytest.raises(InputError, match=r"design = \['Jp', 'Js'\].*missing: Jp, Js"):
         p.design_vector({"k1": 1e4, "c1": 30.0})
+
+
+@pytest.mark.parametrize("extra", [{"name": "J", "sum": ["Jp"], "max": 9.0}, "J <= 9"])
+def test_constraints_override_must_be_a_list_of_tables(extra):
+    """A single table or a string is not a list of constraints (a string is a sequence:
+    iterating it would read each character as a table)."""
+    with pytest.raises(InputError) as info:
+        load_problem("dmf", speed=900, constraints=extra)
+    assert info.value.field == "constraints" and info.value.value == extra
+    assert "a list of constraint tables" in str(info.value)

@@ -92,6 +92,20 @@ def test_zero_tolerance_is_relative_to_the_largest_output():
     assert S["F_c"] == pytest.approx(1e-5, rel=1e-9)
 
 
+def test_zero_tolerance_of_a_cut_mean_is_relative_to_the_largest_output():
+    """|alpha_k| <= zero_tol * max|Y| is 'zero' too: F = u v with E[u] = 1e-7 and the cut
+    at v = 100 gives alpha_u = 1e-5 against outputs of a few hundred, zero at 1e-6."""
+    problem = {"num_vars": 2, "names": ["u", "v"], "bounds": [[1e-7, 1.0], [100.0, 1.0]],
+               "dists": ["norm", "norm"]}
+    X = mdr.sample(problem, 10, cut_point=[1.0, 100.0])  # F(c) = 100: defined
+    Y = X[:, 0] * X[:, 1]
+    assert np.max(np.abs(Y)) > 100.0
+    with pytest.raises(mdr.MDRUndefinedError, match=r"alpha\['u'"):
+        mdr.analyze(problem, X, Y)
+    S = mdr.analyze(problem, X, Y, zero_tol=1e-9)  # 1e-5 > 1e-9 max|Y|: defined
+    assert S["F_c"] == pytest.approx(100.0, rel=1e-12)
+
+
 def test_zero_tolerance_zero_still_rejects_exact_zeros():
     problem = {"num_vars": 2, "names": ["u", "v"], "bounds": [[-1.0, 1.0], [1.0, 3.0]],
                "dists": ["unif", "unif"]}
