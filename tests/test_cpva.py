@@ -218,3 +218,37 @@ def test_path_slopes_are_the_derivatives_of_the_path_terms(path):
         am, _, bm, _ = path_terms(pid, phi - h, r, order)
         assert da == pytest.approx((ap - am) / (2 * h), rel=1e-6, abs=1e-12)
         assert db == pytest.approx((bp - bm) / (2 * h), rel=1e-6, abs=1e-12)
+
+
+def geared_host_with_pendulum() -> tvaopt.model.Drivetrain:
+    """Engine inertia e, a gear stage of speed ratio 2.5 (omega_e / omega_h), host inertia h
+    with a pendulum tuned to 3 orders of h's own speed, then the drive."""
+    return from_dict({
+        "name": "geared", "engine": "e",
+        "inertias": [{"name": "e", "J": 0.6}, {"name": "h", "J": 1.5}],
+        "couplings": [{"name": "Tgear", "between": ["e", "h"], "k": 6.0e4, "c": 20.0,
+                       "ratio": 2.5},
+                      {"name": "Tg", "between": ["h", "drive"], "k": 3.0e4, "c": 10.0}],
+        "pendulums": [{"name": "p", "on": "h", "mass": 0.5, "order": 3.0, "r": 0.02,
+                       "c": 0.01, "count": 4}]})
+
+
+@pytest.mark.parametrize(("solver", "options"), [
+    ("ivp", TIGHT), ("compiled", {"rtol": 1e-11, "atol": 1e-13})])
+def test_pendulum_behind_a_gear_stage_turns_at_its_hosts_speed(solver, options):
+    """The host turns at omega / 2.5: the pendulum's centrifugal field (and its tuning, in
+    orders of the host's speed) follows the host, not the engine. At small amplitude each
+    integrating solver's full equations equal the linearised network of the exact solver
+    (whose stiffness m (r n s_h Omega)^2 the by-hand test above checks for s_h = 1)."""
+    model = geared_host_with_pendulum()
+    sc = tvaopt.Scenario.from_dict({"engine": {"mean": 300.0, "orders": [
+        {"order": 7.5, "amplitude": 2.5}]}, "t_end": 0.4})  # 3 orders of the host's speed
+    lin, _ = tvaopt.evaluate(model, {}, [1300.0], ["std_Tg", "std_phi_p"], scenario=sc)
+    full, _ = tvaopt.evaluate(model, {}, [1300.0], ["std_Tg", "std_phi_p"], scenario=sc,
+                              solver=solver, **options)
+    np.testing.assert_allclose(full["std_Tg"], lin["std_Tg"], rtol=1e-5)
+    np.testing.assert_allclose(full["std_phi_p"], lin["std_phi_p"], rtol=1e-4)
+    w_h = 2 * np.pi * 1300.0 / 60 / 2.5
+    s = model.assemble({}, np.array([2 * np.pi * 1300.0 / 60]))
+    m, r, n = 4 * 0.5, 0.02, 3.0
+    assert s.K[0, 2, 2] == pytest.approx(m * (r * n * w_h) ** 2, rel=1e-12)
