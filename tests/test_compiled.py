@@ -267,3 +267,53 @@ def test_element_states_are_held_to_the_tighter_tolerance():
     got, _ = evaluate(p.model, params, [1900.0], ms, rtol=1e-9, atol=1e-11, **run)
     for m in ms:
         assert abs(got[m][0, 0] / ref[m][0, 0] - 1) < 5e-8, m
+
+
+def test_a_peak_in_the_windows_last_sample_interval_is_refined():
+    """A lightly damped inertia forced at its natural frequency: the oscillation grows, so
+    the largest peak of a window is its last one. With the window ending a little after that
+    peak (at distances from 1e-4 to 3e-2 periods: some inside the last sample interval, on
+    its later half, which only the window's end-refinement searches), max and ptp must
+    equal the exact solver's to the integration's accuracy."""
+    model = tvaopt.model.from_dict({
+        "name": "resonator", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
+        "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
+    rpm = 100.0 / 3.0 * 60 / (2 * np.pi)  # order 3 at the natural frequency, 100 rad/s
+    period = 2 * np.pi / 100.0
+
+    def scenario(t_end: float) -> tvaopt.Scenario:
+        return tvaopt.Scenario.from_dict({"engine": {"mean": 0.0, "orders": [
+            {"order": 3.0, "amplitude": 100.0}]}, "t_end": t_end})
+
+    t = np.linspace(0.1, 0.1 + period, 200_001)
+    tg = simulate(model, {}, rpm, scenario=scenario(0.2), t=t)["Tg"]
+    i = int(np.argmax(tg))
+    t_peak = t[i]  # within 3e-7 s of the true peak
+    worst = 0.0
+    for delta in period * np.logspace(-4, -1.5, 16):
+        sc = scenario(float(t_peak + delta))
+        c, _ = evaluate(model, {}, [rpm], ["max_Tg", "ptp_Tg"], scenario=sc,
+                        solver="compiled", rtol=1e-9, atol=1e-12)
+        ex, _ = evaluate(model, {}, [rpm], ["max_Tg", "ptp_Tg"], scenario=sc)
+        assert ex["max_Tg"][0, 0] >= tg[i]  # the peak is inside the window
+        for m in ("max_Tg", "ptp_Tg"):
+            worst = max(worst, abs(c[m][0, 0] / ex[m][0, 0] - 1))
+    # measured 9.3e-10 at every distance (the integration's error at rtol 1e-9); the last
+    # interval refined only to its two golden points instead: up to 2.4e-6
+    assert worst < 1e-8
+
+
+def test_engine_orders_with_phases_agree_with_the_exact_solver():
+    """Two engine orders with non-zero phases (the phase enters the compiled right-hand
+    side's own torque formula) and a window starting after t = 0."""
+    sc = tvaopt.Scenario.from_dict({"engine": {"mean": 300.0, "orders": [
+        {"order": 3.0, "amplitude": 500.0, "phase": 0.7},
+        {"order": 1.5, "amplitude": 200.0, "phase": -1.9}]}, "t_start": 0.1, "t_end": 0.4})
+    d = random_designs(TABLE1_BOUNDS, 4, seed=11)
+    ms = STD_PTP
+    c, ok = evaluate(dmf(), d, [900, 1500], ms, scenario=sc, solver="compiled", rtol=1e-9,
+                     atol=1e-12)
+    ex, _ = evaluate(dmf(), d, [900, 1500], ms, scenario=sc)
+    assert ok.all()
+    for m in ms:
+        np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
