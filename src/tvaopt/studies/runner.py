@@ -321,7 +321,8 @@ def run(paths: Sequence[str | Path], out: str | Path, *, workers: int | None = N
         outcomes = [done.get(c.name, StudyOutcome(c.name, "skipped")) for c in configs]
     except BaseException:
         executor.abort()  # Ctrl-C or an error: stop the workers now, do not wait for them
-        remove_stale(out)  # the partial folders of studies the stopped workers were writing
+        with contextlib.suppress(OSError):  # never hide the error that stopped the run
+            remove_stale(out)  # the partial folders of studies the stopped workers wrote
         raise
     executor.close()
     if report:
