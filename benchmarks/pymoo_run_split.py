@@ -1,18 +1,16 @@
-"""Where a single-speed NSGA-II run of the paper's setting spends its time, and what
-tvaopt's duplicate elimination saves. Usage::
+"""Where a single-speed NSGA-II run of the paper's setting spends its time. Usage::
 
     python benchmarks/pymoo_run_split.py [--repeats 5]
 
-The paper's optimiser setting (NSGA-II, population 100, 100 generations) on ``dmf`` at
-1200 rpm, exact solver, seed 1, in one process, alternating:
+The paper's optimiser setting (``paper_ga``: NSGA-II, population 100, 100 generations) on
+``dmf`` at 1200 rpm, exact solver, seed 1, as the paper run's studies build it. Prints the
+best wall time, the time inside the problem's evaluation (tvaopt's simulator, from pymoo's
+call of ``_evaluate`` to its return) and the rest: pymoo's own mating, survival, duplicate
+elimination and bookkeeping.
 
-- ``pymoo default``: ``NSGA2(pop_size=100)`` with pymoo's own duplicate elimination;
-- ``tvaopt``: :func:`tvaopt.compare.algorithms.make_algorithm` (``paper_ga``), whose
-  duplicate elimination reads the designs directly (same decisions).
-
-Prints the best wall time of each, their ratio, the time inside the problem's evaluation
-(tvaopt's simulator) and the rest (pymoo's mating, survival, duplicate elimination,
-bookkeeping), and checks that both runs give the same front.
+Tried and not kept: reading the designs for pymoo's duplicate elimination straight from the
+individuals (``np.array([ind.X for ind in pop])`` as its ``func``) instead of
+``Population.get``: the same fronts, and 0.973 s against 0.997 s a run here (no gain).
 """
 
 from __future__ import annotations
@@ -21,7 +19,6 @@ import argparse
 import time
 
 import numpy as np
-from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.optimize import minimize
 
 from tvaopt.compare.algorithms import make_algorithm
@@ -44,27 +41,17 @@ def main() -> None:
             spent["evaluate"] += time.perf_counter() - t0
 
     problem._evaluate = timed
-    builds = {"pymoo default": lambda: NSGA2(pop_size=100),
-              "tvaopt": lambda: make_algorithm("paper_ga", 2)}
-    best: dict[str, float] = {}
-    in_eval: dict[str, float] = {}
-    fronts = {}
+    best, in_eval = np.inf, 0.0
     for _ in range(args.repeats):
-        for name, build in builds.items():
-            spent["evaluate"] = 0.0
-            t0 = time.perf_counter()
-            res = minimize(problem, build(), ("n_gen", 100), seed=1)
-            wall = time.perf_counter() - t0
-            if wall < best.get(name, np.inf):
-                best[name], in_eval[name] = wall, spent["evaluate"]
-            fronts[name] = res.F
-    same = np.array_equal(fronts["pymoo default"], fronts["tvaopt"])
-    print(f"NSGA-II 100 x 100 on dmf at 1200 rpm, best of {args.repeats} (alternating):")
-    for name in builds:
-        print(f"  {name:14s} {best[name]:6.3f} s   evaluation {in_eval[name]:6.3f} s   "
-              f"pymoo's own {best[name] - in_eval[name]:6.3f} s")
-    print(f"  pymoo default / tvaopt: {best['pymoo default'] / best['tvaopt']:.3f}x; "
-          f"same front: {same}")
+        spent["evaluate"] = 0.0
+        t0 = time.perf_counter()
+        minimize(problem, make_algorithm("paper_ga", 2), ("n_gen", 100), seed=1)
+        wall = time.perf_counter() - t0
+        if wall < best:
+            best, in_eval = wall, spent["evaluate"]
+    print(f"paper_ga (NSGA-II 100 x 100) on dmf at 1200 rpm, best of {args.repeats}: "
+          f"{best:.3f} s; evaluation {in_eval:.3f} s ({in_eval / best:.0%}), pymoo's own "
+          f"{best - in_eval:.3f} s ({1 - in_eval / best:.0%})")
 
 
 if __name__ == "__main__":

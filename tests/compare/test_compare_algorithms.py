@@ -140,25 +140,3 @@ def test_agemoea2_without_numba_says_what_is_missing():
 @pytest.mark.skipif(not HAS_NUMBA, reason="AGE-MOEA-II needs numba")
 def test_agemoea2_with_numba():
     assert make_algorithm("agemoea2", 2, pop_size=20).pop_size == 20
-
-
-def test_duplicate_elimination_decides_as_pymoos_default():
-    """tvaopt's NSGA-II reads the designs for duplicate elimination directly: the same
-    decisions as pymoo's own, so the same run; a population with exact duplicates loses
-    them alike."""
-    from pymoo.core.population import Population
-    from pymoo.optimize import minimize
-    from pymoo.problems import get_problem
-
-    from tvaopt.compare.algorithms import population_X
-    problem = get_problem("zdt1", n_var=6)
-    ours = minimize(problem, make_algorithm("nsga2", 2, pop_size=20), ("n_gen", 15), seed=3)
-    theirs = minimize(problem, NSGA2(pop_size=20), ("n_gen", 15), seed=3)
-    np.testing.assert_array_equal(ours.X, theirs.X)
-    X = np.random.default_rng(0).random((6, 3))
-    pop = Population.new(X=np.vstack([X, X[[1, 4]]]))
-    np.testing.assert_array_equal(population_X(pop), pop.get("X"))
-    alg = make_algorithm("nsga2", 2)
-    assert len(alg.eliminate_duplicates.do(pop)) == 6
-    assert type(make_algorithm("nsga2", 2, eliminate_duplicates=False).eliminate_duplicates
-                ).__name__ == "NoDuplicateElimination"

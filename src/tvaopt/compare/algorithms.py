@@ -21,12 +21,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 from pymoo.algorithms.moo.moead import MOEAD
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.algorithms.moo.nsga3 import NSGA3
 from pymoo.algorithms.moo.sms import SMSEMOA
-from pymoo.core.duplicate import DefaultDuplicateElimination
 from pymoo.decomposition.asf import ASF
 from pymoo.decomposition.pbi import PBI
 from pymoo.decomposition.tchebicheff import Tchebicheff
@@ -56,22 +54,6 @@ DECOMPOSITIONS: dict[str, Callable[[], Any]] = {
 PAPER_GA_POP_SIZE = 100
 PAPER_GA_GENERATIONS = 100
 PAPER_GA_N_EVALS = PAPER_GA_POP_SIZE * PAPER_GA_GENERATIONS
-
-
-def population_X(pop: Any) -> np.ndarray:
-    """The design matrix of a pymoo population, ``(n, n_var)``: the same array as
-    ``pop.get("X")``, read from the individuals' attribute directly (``Population.get`` goes
-    through ``Individual.get``'s generic lookup for every individual)."""
-    return np.array([ind.X for ind in pop])
-
-
-def duplicate_elimination() -> DefaultDuplicateElimination:
-    """pymoo's default duplicate elimination (``eliminate_duplicates=True``: designs closer
-    than 1e-16 in X are duplicates), with :func:`population_X` reading the designs: the same
-    decisions, so the same runs (same seeds, same fronts), with less overhead. On a
-    single-speed NSGA-II run of the paper's setting, reading X for it was about 6% of the
-    profiled run (``benchmarks/pymoo_run_split.py`` measures the run with and without)."""
-    return DefaultDuplicateElimination(func=population_X)
 
 
 def _load_agemoea2() -> type:
@@ -131,9 +113,6 @@ class AlgorithmFactory:
                 check_int(kwargs[key], key, minimum=2 if key == "pop_size" else 1, where=where)
         if self.prepare is not None:
             kwargs = self.prepare(n_obj, kwargs)
-        if "eliminate_duplicates" in self.forwarded and kwargs.get("eliminate_duplicates",
-                                                                    True) is True:
-            kwargs["eliminate_duplicates"] = duplicate_elimination()
         return self.load()(**kwargs)
 
 
