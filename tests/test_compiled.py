@@ -215,12 +215,18 @@ def test_first_step_is_scipys_select_initial_step():
         _dopri.f(t, np.array(y, dtype=float), out, 0, omega, iv, row, sc, w, y0, sig, nsys, 1)
         return out
 
-    f0 = fun(0.0, z)
-    for rtol, atol, max_step in ((1e-5, 1e-5, np.inf), (1e-9, 1e-11, np.inf), (1e-9, 1e-11, 1e-5)):
-        mine = _dopri.initial_step(0.0, z, f0, 0.6, max_step, rtol, atol, np.empty(ns),
-                                   np.empty(ns), omega, iv, row, sc, w, y0, sig, nsys, 1)
-        ref = select_initial_step(fun, 0.0, z, 0.6, max_step, f0, 1, 4, rtol, atol)
-        assert mine == pytest.approx(ref, rel=1e-12)
+    # the static start, and a state away from it (the rule weighs each state by
+    # atol + |z| rtol: at the start most states are 0)
+    moved = z + np.random.default_rng(5).normal(0.0, 1e-2, ns) * (1 + np.abs(z))
+    for state in (z, moved):
+        f0 = fun(0.0, state)
+        for rtol, atol, max_step in ((1e-5, 1e-5, np.inf), (1e-9, 1e-11, np.inf),
+                                     (1e-9, 1e-11, 1e-5), (1e-3, 1e-9, np.inf)):
+            mine = _dopri.initial_step(0.0, state.copy(), f0, 0.6, max_step, rtol, atol,
+                                       np.empty(ns), np.empty(ns), omega, iv, row, sc, w, y0,
+                                       sig, nsys, 1)
+            ref = select_initial_step(fun, 0.0, state, 0.6, max_step, f0, 1, 4, rtol, atol)
+            assert mine == pytest.approx(ref, rel=1e-12)
 
 
 def test_elements_on_two_couplings_through_both_integrators():
