@@ -255,3 +255,13 @@ def test_constraints_override_must_be_a_list_of_tables(extra):
         load_problem("dmf", speed=900, constraints=extra)
     assert info.value.field == "constraints" and info.value.value == extra
     assert "a list of constraint tables" in str(info.value)
+
+
+def test_str_is_pymoos_header_format():
+    """``str(problem)`` is pymoo's Problem header, one '# key: value' line each, every line
+    ended by a newline as pymoo's own ``Problem.__str__``."""
+    assert str(load_problem("dmf", speed=800)) == (
+        "# name: dmf (dmf, at 800 rpm, solver exact)\n# n_var: 4 (k1, c1, Jp, Js)\n"
+        "# n_obj: 2 (std_Tg, std_Tf)\n# n_ieq_constr: 0\n# n_eq_constr: 0\n")
+    from pymoo.problems import get_problem
+    assert str(get_problem("zdt1")).endswith("\n")

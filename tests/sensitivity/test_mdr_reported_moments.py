@@ -140,3 +140,22 @@ def test_log_cumulants_are_the_cumulants_of_an_additive_log(cut):
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(mdr.log_cumulants(weights, Y, order=2)[:, 0], want[:2],
                                rtol=1e-10)
+
+
+def test_design_rows_are_checked_relative_to_each_inputs_scale():
+    """X must be mdr.sample's design to 1e-9 of each input's largest value: a stiffness of
+    ~1e4 may carry rounding of 1e-6 (as from a CSV round trip), an inertia of ~0.1 may not
+    be off by 1e-6."""
+    problem = {"num_vars": 2, "names": ["k", "J"], "bounds": [[1.0e4, 500.0], [0.1, 0.01]],
+               "dists": ["norm", "norm"]}
+    X = mdr.sample(problem, 4)
+    Y = X[:, 0] / X[:, 1]
+    ref = mdr.analyze(problem, X, Y)
+    Xk = X.copy()
+    Xk[1, 0] += 1e-6  # 1e-10 of the stiffness's scale: accepted, same result
+    S = mdr.analyze(problem, Xk, Y)
+    np.testing.assert_allclose(S["ST"], ref["ST"], rtol=1e-12)
+    XJ = X.copy()
+    XJ[5, 1] += 1e-6  # 1e-5 of the inertia's scale: not the design
+    with pytest.raises(InputError, match=r"X\[5, 1\]"):
+        mdr.analyze(problem, XJ, Y)
