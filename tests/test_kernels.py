@@ -118,8 +118,17 @@ def test_kernel_equals_numpy_form_road_load_pendulums_and_harmonics():
     assert max(oracle_gap(dmf(), random_designs(TABLE1_BOUNDS, 10, 5), sc)) < 1e-12
 
 
-def test_condition_is_the_one_norm_condition_of_the_scaled_basis():
-    system = dmf_tmd().assemble(random_designs(TABLE3_BOUNDS, 20, 4))
+SOFT_DMF = {"k1": 0.01, "c1": 0.002, "Jp": 1.0, "Js": 2.0, "kv": 0.03, "cv": 0.001}
+"""A network whose eigenvalues are all below 1 rad/s: the rate scaling 1/max|lambda| > 1."""
+
+
+@pytest.mark.parametrize("which", ["dmf_tmd", "soft dmf"])
+def test_condition_is_the_one_norm_condition_of_the_scaled_basis(which):
+    if which == "soft dmf":
+        model = dmf()
+        system = model.assemble(model.resolve(SOFT_DMF))
+    else:
+        system = dmf_tmd().assemble(random_designs(TABLE3_BOUNDS, 20, 4))
     lam, V, Vinv, ok = exact.eigen(system)
     assert ok.all()
     n = system.dof
@@ -129,6 +138,8 @@ def test_condition_is_the_one_norm_condition_of_the_scaled_basis():
     Vs /= np.abs(Vs).sum(axis=1, keepdims=True)
     ref = np.array([np.linalg.cond(v, 1) for v in Vs])
     np.testing.assert_allclose(exact.condition(lam, V, Vinv), ref, rtol=1e-8)
+    if which == "soft dmf":
+        assert w.max() < 1.0
 
 
 # issue 15: designs far outside the bounds where the closed form is not accurate. Their std
