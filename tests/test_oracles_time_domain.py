@@ -105,6 +105,47 @@ def test_steady_std_Tg_closed_form(speed):
     assert mixed["std_Tg"][0, 0] == pytest.approx(expected, rel=1e-10)
 
 
+@pytest.mark.parametrize("speed", [700.0, 1600.0])
+def test_steady_peak_to_peak_of_one_order_is_2_sqrt2_std(speed):
+    """One engine order: every steady signal is one sinusoid about its mean, so its peak to
+    peak (the extremum search) is 2 sqrt(2) times its std (the closed-form moments), for
+    several signals of several designs in one call; Tg's std is the 2x2 frequency response
+    written here."""
+    designs = {k: np.array([v, 1.3 * v]) for k, v in NOMINAL.items()}
+    names = ["Tg", "Tf", "twist"]
+    out, ok = tvaopt.evaluate(tvaopt.dmf(), designs, [speed, speed + 150.0],
+                              [f"{m}_{s}" for s in names for m in ("std", "ptp")],
+                              scenario=tvaopt.Scenario(response="steady"))
+    assert ok.all()
+    for s in names:
+        np.testing.assert_allclose(out[f"ptp_{s}"], 2 * np.sqrt(2) * out[f"std_{s}"],
+                                   rtol=1e-10, err_msg=s)
+    assert out["std_Tg"][0, 0] == pytest.approx(dmf_steady_std_Tg(NOMINAL, speed), rel=1e-10)
+
+
+def test_steady_extrema_of_two_orders_for_several_signals_at_once():
+    """Two orders (the extremum search over one common period): the max and min of three
+    signals asked together equal each asked alone, and bracket a dense sampling (400k points
+    a period) of the steady time series from above and below by less than 1e-9."""
+    two = ((3.0, 500.0, 0.3), (1.5, 200.0, 1.0))
+    sc = scenario(two, response="steady")
+    names = ["Tg", "Tf", "twist"]
+    asked = [f"{m}_{s}" for s in names for m in ("max", "min")]
+    together, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [900.0, 1400.0], asked, scenario=sc)
+    period = 2 * np.pi / (1.5 * 2 * np.pi * 900.0 / 60)
+    t = np.linspace(0.0, period, 400_001)
+    series = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 900.0, scenario=sc, solver="steady", t=t)
+    for s in names:
+        alone, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [900.0, 1400.0],
+                                   [f"max_{s}", f"min_{s}"], scenario=sc)
+        for m in ("max", "min"):
+            np.testing.assert_allclose(together[f"{m}_{s}"], alone[f"{m}_{s}"], rtol=1e-13)
+        scale = np.ptp(series[s])
+        hi, lo = together[f"max_{s}"][0, 0], together[f"min_{s}"][0, 0]
+        assert 0.0 <= hi - series[s].max() < 1e-9 * scale
+        assert 0.0 <= series[s].min() - lo < 1e-9 * scale
+
+
 @pytest.mark.parametrize("solver", ["exact", "ivp"])
 def test_time_series_and_signal_definitions(solver):
     speed, sc = 1300.0, scenario(((3.0, 500.0, 1.1), (1.0, 80.0, -0.5)))
