@@ -197,16 +197,19 @@ def test_first_step_is_scipys_select_initial_step():
 
     from tvaopt.scenario import Scenario
     from tvaopt.solvers._compiled_rhs import NI, NPD, NST, W_SIZE, pack, rhs
-    from tvaopt.solvers._compiled_rows import start
     from tvaopt.solvers._network import encode, signal_codes
+    from tvaopt.solvers._rhs import NetworkRHS
     model = dmf_two_stage()
     codes, idx = signal_codes(model, ["Tg"])
-    iv, fv, sc = pack(encode(model, model.resolve(TWO_STAGE)), Scenario(), codes, idx)
+    p = model.resolve(TWO_STAGE)
+    iv, fv, sc = pack(encode(model, p), Scenario(), codes, idx)
     row, omega = np.ascontiguousarray(fv[0]), 2 * np.pi * 900 / 60
     nsys = 2 * (iv[NI] + iv[NPD]) + iv[NST]
     ns = nsys + 2
-    w, z = np.empty(iv[W_SIZE]), np.zeros(ns)
-    assert start(z, omega, iv, row, sc, w) == _dopri.OK
+    w, z = np.full(iv[W_SIZE], np.nan), np.zeros(ns)  # rhs's scratch: written before read
+    # the static start, from the ivp solver's Python network (compiling the compiled
+    # solver's own start for a call from Python would take most of this test's time)
+    z[:nsys] = NetworkRHS(model, encode(model, p), p, omega, Scenario(), ["Tg"]).z0
     y0, sig = np.empty(1), np.empty(1)
     rhs(0.0, z, omega, iv, row, sc, w, np.empty(ns), 0, y0)
 

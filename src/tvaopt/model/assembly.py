@@ -148,16 +148,17 @@ def _outputs(model: Drivetrain, p: dict[str, np.ndarray], s: dict[str, np.ndarra
         ov[:, r, v] = p[model.road.c]
         om[:, r] = 1.0 / s[model.road.on]
     Minv = inverse_mass(M)
-    MK, MC = Minv @ K, Minv @ C
-    for i, name in enumerate(model.inertia_names):
-        ov[:, rows[f"vel_{name}"], i] = 1.0
-        r = rows[f"acc_{name}"]
-        ox[:, r] = -MK[:, i]
-        ov[:, r] = -MC[:, i]
-        odk[:, r] = np.einsum("bj,bj->b", Minv[:, i], drive_k)
-        odc[:, r] = np.einsum("bj,bj->b", Minv[:, i], drive_c)
-        oe[:, r] = Minv[:, i] @ engine
-        om[:, r] = np.einsum("bj,bj->b", Minv[:, i], mean_force - engine)
+    ni = len(model.inertia_names)  # the inertias are the first ni states
+    vel = [rows[f"vel_{name}"] for name in model.inertia_names]
+    acc = [rows[f"acc_{name}"] for name in model.inertia_names]
+    ov[:, vel, np.arange(ni)] = 1.0
+    Mi = Minv[:, :ni]  # acceleration of each inertia: its row of M^-1 (-K x - C v + f)
+    ox[:, acc] = -(Mi @ K)
+    ov[:, acc] = -(Mi @ C)
+    odk[:, acc] = np.einsum("bij,bj->bi", Mi, drive_k)
+    odc[:, acc] = np.einsum("bij,bj->bi", Mi, drive_c)
+    oe[:, acc] = Mi @ engine
+    om[:, acc] = np.einsum("bij,bj->bi", Mi, mean_force - engine)
     for pend in model.pendulums:
         ox[:, rows[f"phi_{pend.name}"], model.index(pend.name)] = 1.0
     names = base + list(model.aliases)

@@ -59,7 +59,7 @@ def _closed_form_statistics(model: Drivetrain, params: Mapping[str, Any], omega:
     B*S rows is solved at its own speed, then reshaped.
     """
     mod = _closed_form(solver, scenario)
-    model.resolve(params)  # bad input is an InputError, before any numerics
+    # (bad input is an InputError from model.assemble, which resolves params before numerics)
     # Designs far outside any bounds can overflow (matrices, eigenvectors): such a design
     # gets non-finite numbers, which the mask below turns into a failed design.
     with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):

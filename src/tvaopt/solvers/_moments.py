@@ -27,8 +27,15 @@ speed only (once per speed when the rows share their speeds), cross pairs on bot
 1e-20); outside, the rounding error of the product is at most a few ulp of
 :math:`|e^x| \\le 1`, i.e. below 8 ulp relative to :math:`|e^x - 1| \\ge` 0.22.
 
+The terms come in conjugate pairs (:math:`\\pm i\\Omega_h`; :math:`\\lambda_j,
+\\bar\\lambda_j`), and so do their weights: :math:`\\varphi_1(\\bar x) =
+\\overline{\\varphi_1(x)}`, so each weight of a pair with a conjugate partner is taken as
+the conjugate of the partner's (half the eigen-eigen and the cross weights), and a
+conjugate mode's coefficient as the conjugate of its partner's (the start is real).
+
 The forcing amplitudes solve :math:`(\\mathbf K - \\Omega^2\\mathbf M + i\\Omega\\mathbf C)
-\\mathbf X = \\mathbf F` per design and speed (Gaussian elimination with partial pivoting), as
+\\mathbf X = \\mathbf F` per design and speed (banded Gaussian elimination with partial
+pivoting: a chain's matrices are tridiagonal), as
 :func:`tvaopt.solvers._forcing.harmonic_response` does in NumPy;
 :meth:`tvaopt.solvers._expsum.ExpSum.window_moments` is the NumPy form of the statistics
 (kept as the tests' oracle).
@@ -37,7 +44,9 @@ Error estimate (returned per output): the quadratic form sums terms of size up t
 :math:`|c_p||c_q|` (:math:`|\\varphi_1| \\le 1` for :math:`\\mathrm{Re}\\,x \\le 0`), and the
 modal coefficient of mode j carries a relative error of about :math:`\\epsilon\\kappa_j`,
 :math:`\\kappa_j` the mode's condition in the coordinates :math:`[\\mathbf x;
-\\dot{\\mathbf x}/\\max|\\lambda|]` (:func:`tvaopt.solvers.exact.mode_condition`), so the
+\\dot{\\mathbf x}/\\max|\\lambda|]` (:func:`tvaopt.solvers.exact.mode_condition`; the
+caller adds the inverse's residual :math:`\\|\\mathbf V^{-1}\\mathbf V\\mathbf u -
+\\mathbf u\\|/\\epsilon`, :func:`tvaopt.solvers.exact.inverse_residual`), so the
 kernel returns, for the relative error of :math:`\\sigma^2`,
 
 .. math:: \\epsilon \\sum_p |c_p| \\Big(\\sum_p |c_p| + \\sum_j \\kappa_j |c_j|\\Big)
@@ -61,6 +70,7 @@ import numpy as np
 from numba import njit, prange
 
 from tvaopt.solvers import _threads  # noqa: F401  (fork-safe threading layer first)
+from tvaopt.solvers._qep import bandwidth
 
 SERIES_RADIUS = 0.25
 """Below this :math:`|x|`, :math:`\\varphi_1(x)` is summed as its Taylor series."""
@@ -87,34 +97,60 @@ def phi1_of(x: complex, ex: complex) -> complex:
 
 
 @njit(cache=True)
-def _solve(Z: np.ndarray, F: np.ndarray, X: np.ndarray) -> None:
-    """``X = Z^{-1} F`` by Gaussian elimination with partial pivoting (``Z``, ``F`` overwritten).
+def _solve(Z: np.ndarray, F: np.ndarray, X: np.ndarray, bw: int) -> None:
+    """``X = Z^{-1} F`` by Gaussian elimination with partial pivoting (``Z``, ``F`` overwritten)
+    for ``Z`` of bandwidth ``bw`` (:func:`tvaopt.solvers._qep.bandwidth`; ``n - 1``: dense).
 
-    A zero pivot (an undamped resonance) gives non-finite ``X``, flagged by the caller.
+    As LINPACK's ``gbfa``/``gbsl``: a row swap moves the entries right of the pivot column,
+    so U has upper bandwidth 2 ``bw``; entries of ``Z`` farther than 2 ``bw`` from the
+    diagonal are never read. A zero pivot (an undamped resonance) gives non-finite ``X``,
+    flagged by the caller.
     """
     n = Z.shape[0]
     for col in range(n):  # pivot: the largest |re| + |im|, as LAPACK's izamax
+        last, right = min(n - 1, col + bw), min(n - 1, col + 2 * bw)
         piv, best = col, abs(Z[col, col].real) + abs(Z[col, col].imag)
-        for r in range(col + 1, n):
+        for r in range(col + 1, last + 1):
             size = abs(Z[r, col].real) + abs(Z[r, col].imag)
             if size > best:
                 piv, best = r, size
         if piv != col:
-            for c in range(col, n):
+            for c in range(col, right + 1):
                 Z[col, c], Z[piv, c] = Z[piv, c], Z[col, c]
             F[col], F[piv] = F[piv], F[col]
         d = Z[col, col]
-        for r in range(col + 1, n):
-            if Z[r, col] != 0:  # banded networks (chains) leave most entries zero
+        for r in range(col + 1, last + 1):
+            if Z[r, col] != 0:
                 f = Z[r, col] / d
-                for c in range(col + 1, n):
+                for c in range(col + 1, right + 1):
                     Z[r, c] -= f * Z[col, c]
                 F[r] -= f * F[col]
     for r in range(n - 1, -1, -1):
         acc = F[r]
-        for c in range(r + 1, n):
+        for c in range(r + 1, min(n - 1, r + 2 * bw) + 1):
             acc -= Z[r, c] * X[c]
         X[r] = acc / Z[r, r]
+
+
+@njit(cache=True)
+def conjugate_partners(lam: np.ndarray, part: np.ndarray) -> None:
+    """``part[i]`` = the index of :math:`\\bar\\lambda_i` among ``lam`` (``i`` for a real
+    eigenvalue), or -1 for all if some eigenvalue has no exact conjugate (then nothing is
+    taken from a partner)."""
+    m = lam.size
+    for i in range(m):
+        if lam[i].imag == 0:
+            part[i] = i
+            continue
+        part[i] = -1
+        for j in range(m):
+            if j != i and lam[j] == np.conj(lam[i]):
+                part[i] = j
+                break
+        if part[i] < 0:
+            for k in range(m):
+                part[k] = -1
+            return
 
 
 @njit(cache=True)
@@ -220,6 +256,9 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
     z0 = np.empty(m)
     a = np.empty(m, np.complex128)
     c = np.empty(P, np.complex128)
+    part = np.empty(m, np.int64)
+    conjugate_partners(lam[b], part)
+    bd = bandwidth(M[b], C[b], Kst[b])
     for i in range(m):
         el[i] = np.exp(lam[b, i] * T)
         rl[i] = np.exp(lam[b, i] * t0)
@@ -229,7 +268,11 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
             vr[i, j], vi[i, j] = Vinv[b, i, j].real, Vinv[b, i, j].imag
     for i in range(m):  # eigen-eigen pairs: once per design
         for j in range(i, m):
-            W[F2 + i, F2 + j] = pair_weight(lam[b, i], lam[b, j], el[i], el[j], T)
+            pi, pj = min(part[i], part[j]), max(part[i], part[j])
+            if pi >= 0 and (pi < i or (pi == i and pj < j)):  # the conjugate pair's, done
+                W[F2 + i, F2 + j] = np.conj(W[F2 + pi, F2 + pj])
+            else:
+                W[F2 + i, F2 + j] = pair_weight(lam[b, i], lam[b, j], el[i], el[j], T)
             W[F2 + j, F2 + i] = W[F2 + i, F2 + j]
     for s in range(S):
         bw = 0 if shared else b
@@ -239,18 +282,21 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
             for q in range(F2):
                 W[p, q] = wff[bw, s, p, q]
             for i in range(m):  # cross pairs: per design and speed
-                W[p, F2 + i] = pair_weight(muf[bw, s, p], lam[b, i], eff[bw, s, p], el[i], T,
-                                           abs(muf[bw, s, p].imag) + al[i])
+                if p >= H and part[i] >= 0:  # -i Omega_h: the conjugate of +i Omega_h's
+                    W[p, F2 + i] = np.conj(W[p - H, F2 + part[i]])
+                else:
+                    W[p, F2 + i] = pair_weight(muf[bw, s, p], lam[b, i], eff[bw, s, p], el[i],
+                                               T, abs(muf[bw, s, p].imag) + al[i])
                 W[F2 + i, p] = W[p, F2 + i]
         for i in range(m):
             z0[i] = 0.0
         for h in range(H):
             om = ratios[h] * w
-            for r in range(n):
-                for q in range(n):
+            for r in range(n):  # (entries beyond 2 bw of the diagonal are never read)
+                for q in range(max(0, r - 2 * bd), min(n, r + 2 * bd + 1)):
                     Z[r, q] = Kst[b, r, q] - om * om * M[b, r, q] + 1j * om * C[b, r, q]
                 Fv[r] = a_eng[h] * eng[r] + a_drv[h] * (dk[b, r] + 1j * om * dc[b, r])
-            _solve(Z, Fv, X)
+            _solve(Z, Fv, X, bd)
             for r in range(n):
                 z0[r] -= X[r].real
                 z0[n + r] += om * X[r].imag  # -Re(i om X)
@@ -263,7 +309,10 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
         for i in range(m):
             ok = ok and np.isfinite(z0[i])
         finite[b, s] = ok
-        for i in range(m):  # a = Vinv z0 (z0 real)
+        for i in range(m):  # a = Vinv z0 (z0 real: a conjugate mode's is the conjugate)
+            if 0 <= part[i] < i:
+                a[i] = np.conj(a[part[i]])
+                continue
             ar = ai = 0.0
             for j in range(m):
                 ar += vr[i, j] * z0[j]

@@ -19,6 +19,11 @@ way, and one whose eigenvalues spread over so many decades that the closed form 
 a 200 1/s one) is not trusted: both are reported per the ``errors`` policy (raise
 :class:`~tvaopt.errors.SimulationError`, or NaN for that design: a failed design).
 
+Symmetric networks of :data:`SYMMETRIC_MIN_DOF` or more degrees of freedom take only the
+eigenvalues from LAPACK, and the eigenvectors and their inverse from the quadratic eigenvalue
+problem :math:`(\\lambda^2\\mathbf M + \\lambda\\mathbf C + \\mathbf K)\\mathbf x = 0`
+(:mod:`tvaopt.solvers._qep`), checked design by design (:func:`eigen`).
+
 Threads: the kernels run the designs (moments) and rows (extrema) of a batch on numba's
 threads, the eigen-decompositions and inverses of a large batch are split over as many
 Python threads (LAPACK releases the GIL); ``numba.set_num_threads(1)`` makes it serial, with
@@ -35,7 +40,8 @@ from tvaopt.model.network import LinearSystem
 from tvaopt.scenario import Scenario
 from tvaopt.solvers._expsum import ExpSum
 from tvaopt.solvers._forcing import Outputs, harmonic_response, harmonics, static_state
-from tvaopt.solvers._moments import transient_moments
+from tvaopt.solvers._moments import EPS, transient_moments
+from tvaopt.solvers._qep import symmetric_modes
 from tvaopt.solvers._threads import KERNEL_LOCK, thread_map, threads
 
 MAX_EIGVEC_CONDITION = 1e10
@@ -95,6 +101,24 @@ ones gain nothing (1000 x 16x16 10.8 / 10.4 ms split / serial, 20000 x 4x4 17.2 
 100 x 32x32 3.5 / 6.1 ms)."""
 
 
+SYMMETRIC_MIN_DOF = 4
+"""Fewest degrees of freedom for which :func:`eigen` takes the symmetric path. Measured on 2
+cores (std measures, 100 designs x 29 speeds, per design-speed, symmetric / LAPACK path):
+``dmf`` (2) 1.02 / 1.05 us and ``dmf_tmd`` (3) 1.86 / 1.80 us, no gain within the
+machine's noise, so they keep LAPACK's numbers; a chain of 8 3.5 / 4.7 us."""
+MAX_PROBE_RESIDUAL = 1e-12
+"""Above this :func:`inverse_residual` the symmetric path's basis of a design is not trusted
+and the full eigen-decomposition is taken (nearly repeated eigenvalues, see
+:mod:`tvaopt.solvers._qep`). Measured: at most 2.2e-13 for the chains of
+``benchmarks/bench_kernels.py``; 2.5e-12 for heavily damped chains and 1e-9 for the truck
+driveline (its rigid-body pair, 0 and -4e-3 1/s, is nearly repeated against rates of 1e3
+1/s), which therefore take the full path; 0.9 for three identical tuned masses."""
+PROBE = np.exp(1j * (2.399963229728653 * np.arange(256) + 0.5))
+"""Entries of the probe vector of :func:`inverse_residual` (unit moduli, scattered phases)."""
+SYMMETRY_TOL = 1e-14
+"""Relative asymmetry of ``M, C, K`` below which a network counts as symmetric."""
+
+
 def _split(A: np.ndarray) -> list[np.ndarray]:
     """``A`` (B, m, m) in one chunk per thread, if the work is worth it (:data:`SPLIT_WORK`)."""
     n = min(threads(), A.shape[0])
@@ -126,18 +150,75 @@ def _inverse(V: np.ndarray) -> np.ndarray:
         return out
 
 
+def inverse_residual(V: np.ndarray, Vinv: np.ndarray) -> np.ndarray:
+    """:math:`\\|\\mathbf V^{-1}\\mathbf V\\mathbf u - \\mathbf u\\|_\\infty` (B,) for the
+    probe :math:`\\mathbf u` of unit entries (:data:`PROBE`, repeated past its length): how
+    far the inverse is from inverting the basis, in O(n^2) a design. The moments' error
+    estimate counts it (:func:`moments`): the reconstructed start carries that relative
+    error."""
+    m = V.shape[-1]
+    u = np.resize(PROBE, m)
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.max(np.abs((Vinv @ (V @ u[:, None]))[..., 0] - u), axis=-1)
+
+
+def _symmetric(system: LinearSystem) -> bool:
+    """Whether ``M``, ``C`` and ``K`` of every row are symmetric (to rounding: 1e-14 of each
+    matrix's largest entry)."""
+    for X in (system.M, system.C, system.K):
+        scale = np.max(np.abs(X), axis=(1, 2), keepdims=True)
+        if not np.all(np.abs(X - X.transpose(0, 2, 1)) <= SYMMETRY_TOL * scale):
+            return False
+    return True
+
+
+def _full_eigen(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues, eigenvectors (``np.linalg.eig``) and the vectors' inverse, of a batch."""
+    lam, V = _eig(A)
+    return lam, V, _inverse(V)
+
+
+def _symmetric_eigen(system: LinearSystem, A: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """As :func:`_full_eigen`, for symmetric networks: eigenvalues only (``np.linalg.eigvals``),
+    the vectors and their inverse from them (:func:`tvaopt.solvers._qep.symmetric_modes`)."""
+    parts = thread_map(np.linalg.eigvals, _split(A))
+    lam = np.ascontiguousarray(np.concatenate(parts), dtype=complex)
+    V = np.empty(A.shape, dtype=complex)
+    Vinv = np.empty(A.shape, dtype=complex)
+    f64 = np.ascontiguousarray
+    with KERNEL_LOCK:
+        symmetric_modes(lam, f64(system.M), f64(system.C), f64(system.K), V, Vinv)
+    return lam, V, Vinv
+
+
 def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Eigenvalues (B, 2n), eigenvectors (B, 2n, 2n), their inverse and a validity mask (B,).
 
     A design whose eigenvector matrix has a 1-norm condition number (:func:`condition`) of
     :data:`MAX_EIGVEC_CONDITION` or more is invalid; its basis is replaced by the identity.
+    Networks of :data:`SYMMETRIC_MIN_DOF` or more degrees of freedom with symmetric matrices
+    take the eigenvalues alone from LAPACK and the vectors and their inverse from the
+    quadratic eigenvalue problem (:mod:`tvaopt.solvers._qep`); a design that path leaves
+    ill-conditioned, or whose inverse fails the probe (:data:`MAX_PROBE_RESIDUAL`: nearly
+    repeated eigenvalues), is decomposed by ``np.linalg.eig`` and inverted instead.
     """
     n = system.dof
     A = system.state_matrix()
     finite = np.all(np.isfinite(A), axis=(1, 2))  # overflowed far outside any bounds
-    lam, V = _eig(np.where(finite[:, None, None], A, np.eye(2 * n)))
-    Vinv = _inverse(V)
-    cond = condition(lam, V, Vinv)
+    A = np.where(finite[:, None, None], A, np.eye(2 * n))
+    if n >= SYMMETRIC_MIN_DOF and _symmetric(system):
+        lam, V, Vinv = _symmetric_eigen(system, A)
+        cond = condition(lam, V, Vinv)
+        with np.errstate(invalid="ignore"):
+            redo = (~(cond < MAX_EIGVEC_CONDITION)
+                    | ~(inverse_residual(V, Vinv) <= MAX_PROBE_RESIDUAL))
+        if redo.any():
+            lam[redo], V[redo], Vinv[redo] = _full_eigen(A[redo])
+            cond[redo] = condition(lam[redo], V[redo], Vinv[redo])
+    else:
+        lam, V, Vinv = _full_eigen(A)
+        cond = condition(lam, V, Vinv)
     ok = finite & np.isfinite(cond) & (cond < MAX_EIGVEC_CONDITION)
     if not ok.all():
         eye = np.eye(2 * n)
@@ -216,7 +297,9 @@ def moments(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Ou
     a_eng = np.array([h.engine for h in hs], dtype=complex)
     a_drv = np.array([h.drive for h in hs], dtype=complex)
     cz = np.concatenate([out.ox, out.ov], axis=2) @ V
-    kappa = mode_condition(lam, V, Vinv)
+    # each modal coefficient's relative error: eps kappa_j from the basis, plus the inverse's
+    # own residual (the start it reconstructs is off by that much)
+    kappa = mode_condition(lam, V, Vinv) + inverse_residual(V, Vinv)[:, None] / EPS
     mean, std, err = (np.empty((B, S, K)) for _ in range(3))
     finite = np.empty((B, S), dtype=bool)
     f64 = np.ascontiguousarray

@@ -1,0 +1,240 @@
+"""The symmetric networks' eigenvectors from their eigenvalues (``solvers/_qep.py``), the
+banded harmonic solve and the conjugate pairs of the moments kernel (``solvers/_moments.py``).
+
+Oracles: LAPACK (``np.linalg.eig``, ``np.linalg.solve``) and the defining equations
+(:math:`\\mathbf A\\mathbf v = \\lambda\\mathbf v`, :math:`\\mathbf V^{-1}\\mathbf V = \\mathbf I`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import tvaopt
+from tvaopt.model import from_dict
+from tvaopt.solvers import evaluate, exact
+from tvaopt.solvers._moments import _solve, conjugate_partners
+from tvaopt.solvers._qep import bandwidth, symmetric_modes
+
+SPEEDS = np.linspace(600, 2000, 8)
+
+
+def chain(n: int, road: bool = False) -> dict:
+    names = [f"j{i}" for i in range(n)]
+    table = {"name": f"chain{n}", "engine": "j0",
+             "inertias": [{"name": m, "J": f"J{i}"} for i, m in enumerate(names)],
+             "couplings": [{"name": f"T{i}", "between": [names[i], names[i + 1]],
+                            "k": f"k{i}", "c": f"c{i}"} for i in range(n - 1)]}
+    if road:
+        table["road_load"] = {"on": names[-1], "c": "c_road"}
+    else:
+        table["couplings"].append({"name": "Tg", "between": [names[-1], "drive"],
+                                   "k": 1e5, "c": 0.1})
+    return table
+
+
+def chain_designs(n: int, B: int, seed: int, c_max: float = 50.0) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    d = {f"J{i}": rng.uniform(0.05, 2.0, B) for i in range(n)}
+    d |= {f"k{i}": rng.uniform(5e3, 5e4, B) for i in range(n - 1)}
+    d |= {f"c{i}": rng.uniform(0.0, c_max, B) for i in range(n - 1)}
+    return d
+
+
+def dense_network(n: int) -> dict:
+    """``n`` inertias, every pair coupled (a dense M^-1 K: bandwidth n - 1)."""
+    names = [f"j{i}" for i in range(n)]
+    cpl = [{"name": f"T{a}{b}", "between": [names[a], names[b]], "k": 1e4 * (1 + a + 2 * b),
+            "c": 0.5 + a * b} for a in range(n) for b in range(a + 1, n)]
+    cpl.append({"name": "Tg", "between": [names[-1], "drive"], "k": 3e4, "c": 2.0})
+    return {"name": f"dense{n}", "engine": "j0", "couplings": cpl,
+            "inertias": [{"name": m, "J": 0.2 + 0.3 * i} for i, m in enumerate(names)]}
+
+
+def truck():
+    p = tvaopt.load_problem("truck_driveline", speed=1200)
+    X = np.random.default_rng(3).uniform(p.xl, p.xu, (6, p.n_var))
+    return p.model, p.decode(X)
+
+
+CASES = {
+    "chain of 8": lambda: (from_dict(chain(8)), chain_designs(8, 6, 1)),
+    "chain of 16": lambda: (from_dict(chain(16)), chain_designs(16, 4, 2)),
+    # heavy damping: real (overdamped) eigenvalues beside complex pairs
+    "overdamped chain": lambda: (from_dict(chain(6)), chain_designs(6, 5, 3, c_max=1e3)),
+    # a rigid-body mode (eigenvalue 0) under a road load
+    "road-load chain": lambda: (from_dict(chain(5, road=True)),
+                                chain_designs(5, 4, 4) | {"c_road": np.full(4, 3.0)}),
+    "dense network": lambda: (from_dict(dense_network(5)), {}),
+    "truck driveline": truck,
+}
+FULL_PATH = {"truck driveline"}
+"""Cases whose basis fails the probe (the truck's rigid-body pair, 0 and -4e-3 1/s, is
+nearly repeated against rates of 1e3 1/s): they take LAPACK's full decomposition."""
+
+
+def _full_path(monkeypatch) -> None:
+    monkeypatch.setattr(exact, "SYMMETRIC_MIN_DOF", 10**9)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_symmetric_modes_are_eigenvectors_with_their_inverse(case):
+    """Right vectors against A v = lam v; where the probe passes, the rows against V^-1 V = I
+    and w A = lam w, and the basis against LAPACK's column by column."""
+    model, d = CASES[case]()
+    system = model.assemble(d)
+    assert system.dof >= exact.SYMMETRIC_MIN_DOF and exact._symmetric(system)
+    A = system.state_matrix()
+    lam = np.linalg.eigvals(A).astype(complex)
+    V, Vinv = np.empty(A.shape, complex), np.empty(A.shape, complex)
+    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv)
+    scale = np.abs(A).max(axis=(1, 2))
+    resid = np.abs(A @ V - V * lam[:, None, :]).max(axis=(1, 2))
+    assert np.all(resid <= 1e-13 * scale)
+    np.testing.assert_allclose(np.linalg.norm(V, axis=1), 1.0, rtol=1e-13)
+    probe = exact.inverse_residual(V, Vinv)
+    if case in FULL_PATH:
+        assert np.any(probe > exact.MAX_PROBE_RESIDUAL)
+        return
+    assert np.all(probe <= exact.MAX_PROBE_RESIDUAL)
+    if case == "overdamped chain":
+        assert np.all((lam.imag == 0).sum(axis=1) >= 4)
+    eye = np.broadcast_to(np.eye(A.shape[-1]), A.shape)
+    cond = exact.condition(lam, V, Vinv)
+    assert np.all(np.abs(Vinv @ V - eye).max(axis=(1, 2)) <= 1e-15 * cond * A.shape[-1] ** 2)
+    # left eigenvectors: rows of Vinv satisfy w A = lam w
+    lres = np.abs(Vinv @ A - lam[:, :, None] * Vinv).max(axis=(1, 2))
+    assert np.all(lres <= 1e-12 * scale * np.abs(Vinv).max(axis=(1, 2)))
+    # the same basis as LAPACK's, up to each column's scale: the inverses' products agree
+    lam0, V0 = np.linalg.eig(A)
+    for b in range(A.shape[0]):
+        order = [int(np.argmin(np.abs(lam0[b] - x))) for x in lam[b]]
+        assert sorted(order) == list(range(A.shape[-1]))  # distinct eigenvalues here
+        P = V0[b][:, order]
+        ratio = np.linalg.inv(P) @ V[b]
+        off = np.abs(ratio - np.diag(np.diag(ratio))).max()
+        assert off <= 1e-14 * np.linalg.cond(P, 1), (b, off)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_measures_equal_the_full_decomposition(case, monkeypatch):
+    model, d = CASES[case]()
+    signals = [s for s in model.signal_names if s.startswith("T")][:3]
+    ms = [f"{k}_{s}" for s in signals for k in ("std", "ptp", "mean")]
+    fast, ok = evaluate(model, d, SPEEDS, ms)
+    _full_path(monkeypatch)
+    ref, ok_ref = evaluate(model, d, SPEEDS, ms)
+    assert ok.all() and ok_ref.all()
+    for m in ms:
+        scale = np.abs(ref[m]).max() if m.startswith("mean") else np.abs(ref[m])
+        np.testing.assert_array_less(np.abs(fast[m] - ref[m]), 1e-11 * scale + 1e-300,
+                                     err_msg=m)
+
+
+def triplet_absorbers() -> dict:
+    """Three identical tuned masses on one inertia: their two relative motions (a - b,
+    b - c, the host at rest) share one eigenvalue pair, an eigenspace of two dimensions that
+    one inverse iteration cannot span."""
+    tmd = [{"name": f"T{x}", "between": ["s", x], "k": 6000.0, "c": 0.3} for x in "abc"]
+    return {"name": "triplets", "engine": "p",
+            "inertias": [{"name": "p", "J": 1.2}, {"name": "s", "J": 0.6},
+                         *({"name": x, "J": 0.05} for x in "abc")],
+            "couplings": [{"name": "Tf", "between": ["p", "s"], "k": 12000.0, "c": 20.0},
+                          *tmd, {"name": "Tg", "between": ["s", "drive"], "k": 1e5, "c": 0.1}]}
+
+
+def test_repeated_eigenvalues_take_the_full_decomposition(monkeypatch):
+    model = from_dict(triplet_absorbers())
+    system = model.assemble({})
+    A = system.state_matrix()
+    lam = np.linalg.eigvals(A).astype(complex)
+    V, Vinv = np.empty(A.shape, complex), np.empty(A.shape, complex)
+    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv)
+    # the condition from these rows says nothing (it is 14: they are not the inverse); the
+    # probe sees it
+    assert exact.inverse_residual(V, Vinv)[0] > 0.1
+    lam1, V1, Vinv1, ok = exact.eigen(system)
+    assert ok.all()
+    assert exact.inverse_residual(V1, Vinv1)[0] < 1e-14
+    np.testing.assert_allclose(np.abs(A @ V1 - V1 * lam1[:, None, :]).max(), 0.0,
+                               atol=1e-12 * np.abs(A).max())
+    np.testing.assert_allclose(Vinv1 @ V1, np.broadcast_to(np.eye(10), V1.shape), atol=1e-10)
+    ms = ["std_Tg", "ptp_Ta", "std_Tb", "ptp_Tf", "std_Tc"]
+    fast, _ = evaluate(model, {}, SPEEDS, ms)
+    _full_path(monkeypatch)
+    ref, _ = evaluate(model, {}, SPEEDS, ms)
+    for m in ms:
+        np.testing.assert_allclose(fast[m], ref[m], rtol=1e-12, err_msg=m)
+
+
+def test_a_non_symmetric_system_takes_the_full_decomposition(monkeypatch):
+    model = from_dict(chain(5))
+    system = model.assemble(chain_designs(5, 3, 6))
+    K = system.K.copy()
+    K[:, 0, 1] *= 1.01  # not a network of springs: K != K^T
+    bent = dataclasses.replace(system, K=K)
+    assert not exact._symmetric(bent) and exact._symmetric(system)
+    called = []
+    monkeypatch.setattr(exact, "_symmetric_eigen", lambda *a: called.append(1))
+    lam, V, _, ok = exact.eigen(bent)
+    assert ok.all() and not called
+    A = bent.state_matrix()
+    np.testing.assert_allclose(np.abs(A @ V - V * lam[:, None, :]).max(), 0.0,
+                               atol=1e-12 * np.abs(A).max())
+
+
+def test_bandwidth_is_the_farthest_non_zero_entry_from_the_diagonal():
+    n = 6
+    M, C, K = np.eye(n), np.zeros((n, n)), np.zeros((n, n))
+    assert bandwidth(M, C, K) == 0
+    K[1, 2] = K[2, 1] = 1.0
+    assert bandwidth(M, C, K) == 1
+    C[0, 3] = 1.0
+    assert bandwidth(M, C, K) == 3
+    M[5, 0] = 1e-300
+    assert bandwidth(M, C, K) == 5
+
+
+@pytest.mark.parametrize("bw", [0, 1, 2, 5])
+def test_banded_solve_equals_lapack(bw):
+    rng = np.random.default_rng(bw)
+    n = 6
+    for _ in range(20):
+        Z = rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))
+        Z[np.abs(np.subtract.outer(np.arange(n), np.arange(n))) > bw] = 0.0
+        # small diagonals force row swaps within the band
+        Z[np.arange(n), np.arange(n)] *= rng.choice([1e-3, 1.0], n)
+        F = rng.normal(size=n) + 1j * rng.normal(size=n)
+        X = np.empty(n, complex)
+        _solve(Z.copy(), F.copy(), X, bw)
+        np.testing.assert_allclose(X, np.linalg.solve(Z, F), rtol=1e-10, atol=1e-12)
+
+
+def test_conjugate_partners():
+    lam = np.array([-1 + 5j, -1 - 5j, -3 + 0j, -2 - 1j, 0j, -2 + 1j])
+    part = np.empty(6, np.int64)
+    conjugate_partners(lam, part)
+    assert list(part) == [1, 0, 2, 5, 4, 3]
+    lam[1] = -1 - 5.000000001j  # no exact conjugate: nothing is taken from a partner
+    conjugate_partners(lam, part)
+    assert list(part) == [-1] * 6
+
+
+def test_error_estimate_counts_the_inverses_residual():
+    """An inverse off by 1e-7 (relative) reconstructs a start off by as much: the error
+    estimate must say so, and a design whose estimate exceeds MAX_REL_ERROR fails."""
+    from tvaopt.scenario import Scenario
+    from tvaopt.solvers._forcing import Outputs
+    model = from_dict(chain(6))
+    system = model.assemble(chain_designs(6, 3, 8))
+    out = Outputs.signals(system, system.signal_rows(["Tg", "T0"]))
+    omega = (SPEEDS * np.pi / 30)[None]
+    lam, V, Vinv, ok = exact.eigen(system)
+    _, _, err, ok0 = exact.moments(system, omega, Scenario(), out, (lam, V, Vinv, ok))
+    assert ok0.all() and err.max() < 1e-11
+    bent = Vinv * (1 + 1e-7 * np.random.default_rng(0).standard_normal(Vinv.shape))
+    assert np.all(exact.inverse_residual(V, bent) > 1e-8)
+    _, _, err1, ok1 = exact.moments(system, omega, Scenario(), out, (lam, V, bent, ok))
+    assert np.all(err1.min(axis=(1, 2)) > 1e-8) and not ok1.any()
