@@ -60,7 +60,8 @@ PHYSICS = ["tests/test_value_types.py", "tests/test_modal_oracle.py",
            "tests/test_exact_chunking.py", "tests/test_simulate_inputs.py",
            # on main since this list was written (files that do not exist are left out)
            "tests/test_networks.py", "tests/test_cpva.py", "tests/test_plugins.py",
-           "tests/test_readme_network.py", "tests/test_kernels.py", "tests/test_extrema.py",
+           "tests/test_readme_network.py", "tests/test_kernels.py", "tests/test_qep.py",
+           "tests/test_extrema.py",
            "tests/test_friction.py", "tests/test_compiled.py",
            "tests/test_compiled_agreement.py", "tests/hardening/test_extreme_designs.py"]
 PROBLEMS = ["tests/test_paper_data.py", "tests/problems", "tests/test_input_errors.py",
