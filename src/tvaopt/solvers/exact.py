@@ -106,7 +106,7 @@ SYMMETRIC_MIN_DOF = 4
 cores and 2 threads (std measures, 100 designs x 29 speeds, per design-speed, symmetric
 against LAPACK path, two runs in one process each): ``dmf`` (2 dof) 1.15-1.39 against
 1.03-1.42 us, ``dmf_tmd`` (3) 1.54-1.59 against 1.68-1.72 us: no clear gain, so the paper's
-networks keep LAPACK's numbers to the bit; chains of 16: 11.9 against 14.4 us."""
+networks keep LAPACK's path; chains of 16: 11.9 against 14.4 us."""
 MAX_PROBE_RESIDUAL = 1e-12
 """Above this :func:`inverse_residual` the symmetric path's basis of a design is not trusted
 and the full eigen-decomposition is taken (nearly repeated eigenvalues, see
