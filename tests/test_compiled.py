@@ -232,6 +232,32 @@ def test_first_step_is_scipys_select_initial_step():
             assert mine == pytest.approx(ref, rel=1e-12)
 
 
+def test_two_stage_spring_on_a_later_coupling_through_both_integrators():
+    """A two-stage spring on the second coupling of a chain (its own first-stage stiffness
+    and index, unlike the first coupling's): compiled against the ivp solver's separate
+    right-hand side (DOP853, tight), std and ptp of both torques."""
+    from tvaopt.model import from_dict
+    model = from_dict({
+        "name": "later_two_stage", "engine": "p",
+        "inertias": [{"name": "p", "J": 1.6}, {"name": "q", "J": 0.4},
+                     {"name": "s", "J": 0.9}],
+        "couplings": [
+            {"name": "T0", "between": ["p", "q"], "k": 60000.0, "c": 4.0},
+            {"name": "Tf", "between": ["q", "s"], "k": "k1", "c": "c1", "kind": "two_stage",
+             "k2": 45000.0, "theta1": 0.015},
+            {"name": "Tg", "between": ["s", "drive"], "k": 1e5, "c": 0.1}]})
+    d = {"k1": 9000.0, "c1": 25.0}
+    ms = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_twist_Tf"]
+    a, _ = evaluate(model, d, [800.0, 1300.0], ms, solver="compiled", rtol=1e-10, atol=1e-12)
+    b, _ = evaluate(model, d, [800.0, 1300.0], ms, solver="ivp", method="DOP853", rtol=1e-10,
+                    atol=1e-12)
+    # the second stage matters: the same network with k2 = k1 (linear) differs
+    lin, _ = evaluate(model.linearised(), d, [800.0, 1300.0], ms)
+    assert np.max(np.abs(b["std_Tf"] / lin["std_Tf"] - 1)) > 0.01
+    for m in ms:
+        np.testing.assert_allclose(a[m], b[m], rtol=1e-6, err_msg=m)
+
+
 def test_elements_on_two_couplings_through_both_integrators():
     """Nonlinear elements on different couplings (a two-stage spring between the flywheels,
     end stops in the clutch): each element acts on its own coupling. Compiled against the

@@ -87,3 +87,15 @@ def test_drive_oscillation_cross_checked():
     iv, _ = evaluate(dmf(), NOMINAL, [1000, 1600], ms, scenario=sc, solver="ivp", **TIGHT)
     for m in ms:
         np.testing.assert_allclose(ex[m], iv[m], rtol=1e-6, err_msg=m)
+
+
+def test_ivp_extrema_do_not_depend_on_a_coarse_sample_rate():
+    """The ivp solver's extremum grid is at least 16 points per period of the fastest rate
+    present, whatever the scenario's sample rate: at 40 Hz sampling (under one sample a
+    period of the 90 Hz forcing at 1800 rpm) its ptp still equals the exact solver's."""
+    coarse = Scenario(sample_rate=40.0)
+    ms = ["ptp_Tg", "ptp_Tf", "ptp_twist"]
+    ex, _ = evaluate(dmf(), NOMINAL, [1800.0], ms, scenario=coarse)
+    iv, _ = evaluate(dmf(), NOMINAL, [1800.0], ms, scenario=coarse, solver="ivp", **TIGHT)
+    for m in ms:
+        np.testing.assert_allclose(iv[m], ex[m], rtol=1e-6, err_msg=m)

@@ -341,3 +341,15 @@ def test_road_load_on_the_first_listed_inertia(solver):
     iv, _ = tvaopt.evaluate(model, {}, [900.0, 1600.0], ms, solver=solver, **opts)
     for m in ms:
         np.testing.assert_allclose(iv[m], ex[m], rtol=1e-6, err_msg=m)
+
+
+def test_describe_lists_each_coupling_element_under_its_coupling():
+    """``tvaopt show``'s description of a nonlinear coupling: the coupling's line, then one
+    indented line per element with its parameters, roles and units."""
+    from tvaopt.model import dmf_two_stage
+    from tvaopt.model.schema import describe
+    lines = describe(dmf_two_stage(), values={"k2": 40000.0, "theta1": 0.03})
+    i = next(k for k, line in enumerate(lines) if line.startswith("  Tf "))
+    assert "linear + two_stage" in lines[i]
+    assert lines[i + 1] == ("             two_stage: k2 = k2 = 40000 [N m/rad], "
+                            "theta1 = theta1 = 0.03 [rad]")
