@@ -38,3 +38,28 @@ def count_measure_rows(problem, monkeypatch) -> list[int]:
 
     monkeypatch.setattr(problem, "measure", counting)
     return rows
+
+
+def chain(n: int, road: bool = False) -> dict:
+    """A chain of ``n`` inertias ending at the drive (or at a road load), as a network table."""
+    names = [f"j{i}" for i in range(n)]
+    table = {"name": f"chain{n}", "engine": "j0",
+             "inertias": [{"name": m, "J": f"J{i}"} for i, m in enumerate(names)],
+             "couplings": [{"name": f"T{i}", "between": [names[i], names[i + 1]],
+                            "k": f"k{i}", "c": f"c{i}"} for i in range(n - 1)]}
+    if road:
+        table["road_load"] = {"on": names[-1], "c": "c_road"}
+    else:
+        table["couplings"].append({"name": "Tg", "between": [names[-1], "drive"],
+                                   "k": "kv", "c": "cv"})
+        table["defaults"] = {"kv": 1e5, "cv": 0.1}
+    return table
+
+
+def chain_designs(n: int, B: int, seed: int, c_max: float = 50.0) -> dict[str, np.ndarray]:
+    """``B`` random designs of :func:`chain` (inertias, stiffnesses, damping up to ``c_max``)."""
+    rng = np.random.default_rng(seed)
+    d = {f"J{i}": rng.uniform(0.05, 2.0, B) for i in range(n)}
+    d |= {f"k{i}": rng.uniform(5e3, 5e4, B) for i in range(n - 1)}
+    d |= {f"c{i}": rng.uniform(0.0, c_max, B) for i in range(n - 1)}
+    return d

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
+from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, chain, chain_designs, random_designs
 from tvaopt.errors import SimulationError
 from tvaopt.model import dmf, dmf_cpva, dmf_tmd, from_dict
 from tvaopt.model.excitation import EngineOrder, EngineTorque, LoadDrive
@@ -15,30 +15,6 @@ from tvaopt.solvers._forcing import Outputs
 from tvaopt.solvers._moments import SERIES_RADIUS, pair_weight, phi1_of
 
 SPEEDS = np.linspace(600, 2000, 29)
-
-
-def chain(n: int, road: bool = False) -> dict:
-    """A chain of ``n`` inertias ending at the drive (or at a road load)."""
-    names = [f"j{i}" for i in range(n)]
-    table = {"name": f"chain{n}", "engine": "j0",
-             "inertias": [{"name": m, "J": f"J{i}"} for i, m in enumerate(names)],
-             "couplings": [{"name": f"T{i}", "between": [names[i], names[i + 1]],
-                            "k": f"k{i}", "c": f"c{i}"} for i in range(n - 1)]}
-    if road:
-        table["road_load"] = {"on": names[-1], "c": "c_road"}
-    else:
-        table["couplings"].append({"name": "Tg", "between": [names[-1], "drive"],
-                                   "k": "kv", "c": "cv"})
-        table["defaults"] = {"kv": 1e5, "cv": 0.1}
-    return table
-
-
-def chain_designs(n: int, B: int, seed: int) -> dict[str, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    d = {f"J{i}": rng.uniform(0.05, 2.0, B) for i in range(n)}
-    d |= {f"k{i}": rng.uniform(5e3, 5e4, B) for i in range(n - 1)}
-    d |= {f"c{i}": rng.uniform(0.0, 50.0, B) for i in range(n - 1)}
-    return d
 
 
 def oracle_gap(model, params, scenario: Scenario, speeds=SPEEDS) -> tuple[float, float]:

@@ -13,34 +13,13 @@ import numpy as np
 import pytest
 
 import tvaopt
+from helpers import chain, chain_designs
 from tvaopt.model import from_dict
 from tvaopt.solvers import evaluate, exact
 from tvaopt.solvers._moments import _solve, conjugate_partners
 from tvaopt.solvers._qep import bandwidth, symmetric_modes
 
 SPEEDS = np.linspace(600, 2000, 8)
-
-
-def chain(n: int, road: bool = False) -> dict:
-    names = [f"j{i}" for i in range(n)]
-    table = {"name": f"chain{n}", "engine": "j0",
-             "inertias": [{"name": m, "J": f"J{i}"} for i, m in enumerate(names)],
-             "couplings": [{"name": f"T{i}", "between": [names[i], names[i + 1]],
-                            "k": f"k{i}", "c": f"c{i}"} for i in range(n - 1)]}
-    if road:
-        table["road_load"] = {"on": names[-1], "c": "c_road"}
-    else:
-        table["couplings"].append({"name": "Tg", "between": [names[-1], "drive"],
-                                   "k": 1e5, "c": 0.1})
-    return table
-
-
-def chain_designs(n: int, B: int, seed: int, c_max: float = 50.0) -> dict[str, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    d = {f"J{i}": rng.uniform(0.05, 2.0, B) for i in range(n)}
-    d |= {f"k{i}": rng.uniform(5e3, 5e4, B) for i in range(n - 1)}
-    d |= {f"c{i}": rng.uniform(0.0, c_max, B) for i in range(n - 1)}
-    return d
 
 
 def dense_network(n: int) -> dict:
