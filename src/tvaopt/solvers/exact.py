@@ -104,16 +104,18 @@ ones gain nothing (1000 x 16x16 10.8 / 10.4 ms split / serial, 20000 x 4x4 17.2 
 SYMMETRIC_MIN_DOF = 4
 """Fewest degrees of freedom for which :func:`eigen` takes the symmetric path. Measured on 2
 cores and 2 threads (std measures, 100 designs x 29 speeds, per design-speed, symmetric
-against LAPACK path, two runs in one process each): ``dmf`` (2 dof) 1.15-1.39 against
+against LAPACK path, two runs in one process each,
+``benchmarks/bench_symmetric_path.py``): ``dmf`` (2 dof) 1.15-1.39 against
 1.03-1.42 us, ``dmf_tmd`` (3) 1.54-1.59 against 1.68-1.72 us: no clear gain, so the paper's
 networks keep LAPACK's path; chains of 16: 11.9 against 14.4 us."""
 MAX_PROBE_RESIDUAL = 1e-12
 """Above this :func:`inverse_residual` the symmetric path's basis of a design is not trusted
 and the full eigen-decomposition is taken (nearly repeated eigenvalues, see
-:mod:`tvaopt.solvers._qep`). Measured: at most 2.2e-13 for the chains of
-``benchmarks/bench_kernels.py``; 2.5e-12 for heavily damped chains and 1e-9 for the truck
-driveline (its rigid-body pair, 0 and -4e-3 1/s, is nearly repeated against rates of 1e3
-1/s), which therefore take the full path; 0.9 for three identical tuned masses."""
+:mod:`tvaopt.solvers._qep`). Measured (``benchmarks/bench_symmetric_path.py``): at most
+2.2e-13 for the chains of ``benchmarks/bench_kernels.py``; 2.5e-12 for heavily damped
+chains and 1e-9 for the truck driveline (its rigid-body pair, 0 and -4e-3 1/s, is nearly
+repeated against rates of 1e3 1/s), which therefore take the full path; 0.9 for three
+identical tuned masses."""
 PROBE = np.exp(1j * (2.399963229728653 * np.arange(256) + 0.5))
 """Entries of the probe vector of :func:`inverse_residual` (unit moduli, scattered phases)."""
 SYMMETRY_TOL = 1e-14
