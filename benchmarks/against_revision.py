@@ -4,23 +4,27 @@
     python benchmarks/against_revision.py OTHER_REPO [--rounds 3] [--repeats 15] [--no-paper]
 
 Each round runs, in this checkout and then in ``OTHER_REPO`` (each with its own
-``.venv/bin/python``), the std timing of ``bench_kernels.py``'s cases (100 designs x 29
-speeds, per design-speed, 1 and 2 threads) and the whole ``tvaopt run configs/paper``, so a
-drift of the machine hits both alike.
+``.venv/bin/python``), the std timing of this checkout's ``bench_kernels.py`` cases (100
+designs x 29 speeds, per design-speed, 1 and 2 threads) and the whole ``tvaopt run
+configs/paper``, so a drift of the machine hits both alike.
 """
 
 from __future__ import annotations
 
 import argparse
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(HERE / "benchmarks"))
+from bench_kernels import cpu_model  # noqa: E402
+
 STD = """
 import sys, time
-sys.path.insert(0, "benchmarks")
+sys.path.insert(0, BENCH)  # this checkout's cases, for both trees
 import numba, numpy as np
 from bench_kernels import cases, SPEEDS
 from tvaopt.solvers import evaluate
@@ -39,7 +43,7 @@ print(" | ".join(out))
 
 
 def std_times(repo: Path, repeats: int) -> str:
-    code = STD.replace("REPEATS", str(repeats))
+    code = STD.replace("REPEATS", str(repeats)).replace("BENCH", repr(str(HERE / "benchmarks")))
     return subprocess.run([str(repo / ".venv/bin/python"), "-c", code], cwd=repo,
                           capture_output=True, text=True, check=True).stdout.strip()
 
@@ -60,6 +64,7 @@ def main() -> None:
     ap.add_argument("--no-paper", action="store_true")
     args = ap.parse_args()
     repos = {"this": HERE, "other": args.other.resolve()}
+    print(f"{time.strftime('%Y-%m-%d %H:%M')}, {cpu_model()}; other: {repos['other']}")
     print("std us a design-speed, 1/2 threads:")
     for _ in range(args.rounds):
         for label, repo in repos.items():

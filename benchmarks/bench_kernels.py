@@ -104,6 +104,18 @@ def paper_run() -> float:
         return time.perf_counter() - t0
 
 
+def cpu_model() -> str:
+    """The processor's model name (``/proc/cpuinfo``) and its clock [MHz]: the hosts of this
+    machine kind differ from day to day (times are only comparable on one host)."""
+    try:
+        info = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return "unknown processor"
+    field = {ln.split(":")[0].strip(): ln.split(":", 1)[1].strip() for ln in info if ":" in ln}
+    return f"{field.get('model name', '?')} (family {field.get('cpu family', '?')} model " \
+           f"{field.get('model', '?')}, {float(field.get('cpu MHz', 'nan')):.0f} MHz)"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--designs", type=int, default=100)
@@ -115,7 +127,7 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     B, S = args.designs, SPEEDS.size
     print(f"{time.strftime('%Y-%m-%d %H:%M:%S')}, load average {os.getloadavg()[0]:.2f}, "
-          f"{B} designs x {S} speeds")
+          f"{B} designs x {S} speeds, {os.cpu_count()} x {cpu_model()}")
     sc = Scenario()
     threads = numba.get_num_threads()
     print(f"std measures per design-speed (evaluate, whole call), on 1 and on {threads} "

@@ -253,7 +253,10 @@ def _search(zk, mu, sign, gk, best, t0, h, N, T, near):
                     top = max(top, g1 - (g2 - g0) ** 2 / (8.0 * c2))
             U[i] = top + slack[blk]
     # interval [t_i, t_{i+1}] lies in segments i and i + 1: its bound is the smaller; only
-    # intervals with a segment holding a point near best (i in j-2..j+1) can have both
+    # intervals with a segment holding a point near best (i in j-2..j+1) can have both.
+    # Capacity: at most 3 nn segments have a bound (j-1..j+1 of each near point); a candidate
+    # interval needs both its segments bounded (one, at either end of the window), so there
+    # are at most 3 nn + 1 <= 4 nn of them, listed in increasing order without repeats
     cand = np.empty(4 * nn, np.int64)
     V = np.empty(4 * nn)
     nc = 0
