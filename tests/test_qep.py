@@ -201,19 +201,38 @@ def test_conjugate_partners():
     assert list(part) == [-1] * 6
 
 
-def test_error_estimate_counts_the_inverses_residual():
-    """An inverse off by 1e-7 (relative) reconstructs a start off by as much: the error
-    estimate must say so, and a design whose estimate exceeds MAX_REL_ERROR fails."""
+def test_an_inexact_inverse_is_refined_and_what_is_left_counted():
+    """An inverse off by 1e-7 (relative; the probe says so) would reconstruct a start off by
+    as much: one step of iterative refinement of the modal start leaves 1e-14, in the moments
+    kernel (std, mean) and in the exponential sums of the extrema and time series alike.
+    Off by 1e-4 it leaves 1e-8: the error estimate must say so (and bound the actual error),
+    and the designs fail."""
     from tvaopt.scenario import Scenario
     from tvaopt.solvers._forcing import Outputs
     model = from_dict(chain(6))
     system = model.assemble(chain_designs(6, 3, 8))
     out = Outputs.signals(system, system.signal_rows(["Tg", "T0"]))
     omega = (SPEEDS * np.pi / 30)[None]
-    lam, V, Vinv, ok = exact.eigen(system)
-    _, _, err, ok0 = exact.moments(system, omega, Scenario(), out, (lam, V, Vinv, ok))
-    assert ok0.all() and err.max() < 1e-11
-    bent = Vinv * (1 + 1e-7 * np.random.default_rng(0).standard_normal(Vinv.shape))
-    assert np.all(exact.inverse_residual(V, bent) > 1e-8)
-    _, _, err1, ok1 = exact.moments(system, omega, Scenario(), out, (lam, V, bent, ok))
-    assert np.all(err1.min(axis=(1, 2)) > 1e-8) and not ok1.any()
+    sc = Scenario()
+    eig = lam, V, Vinv, ok = exact.eigen(system)
+    mean0, std0, err0, ok0 = exact.moments(system, omega, sc, out, eig)
+    assert ok0.all() and err0.max() < 1e-11
+    assert np.all(exact.inverse_residual(V, Vinv) <= exact.REFINE_RESIDUAL)  # not refined
+    t = sc.t_start + np.linspace(0.0, sc.duration, 37)
+    ref = exact.transient_expsum(system, omega, sc, out, eig)[0].on_grid(t)
+    noise = np.random.default_rng(0).standard_normal(Vinv.shape)
+    for bend, flagged in ((1e-7, False), (1e-4, True)):
+        bent = Vinv * (1 + bend * noise)
+        assert np.all(exact.inverse_residual(V, bent) > 100 * exact.REFINE_RESIDUAL)
+        mean1, std1, err1, ok1 = exact.moments(system, omega, sc, out, (lam, V, bent, ok))
+        actual = np.abs(std1 - std0) / std0
+        assert np.all(actual <= np.maximum(err1, 1e-13))  # the estimate bounds the error
+        if flagged:
+            assert np.all(err1.min(axis=(1, 2)) > exact.MAX_REL_ERROR) and not ok1.any()
+            continue
+        assert ok1.all() and err1.max() < 1e-11
+        np.testing.assert_allclose(std1, std0, rtol=1e-12)
+        np.testing.assert_allclose(mean1, mean0, rtol=0, atol=1e-12 * np.abs(std0).max())
+        series = exact.transient_expsum(system, omega, sc, out, (lam, V, bent, ok))[0]
+        np.testing.assert_allclose(series.on_grid(t), ref, rtol=0,
+                                   atol=1e-12 * np.abs(ref).max())

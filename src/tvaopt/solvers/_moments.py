@@ -46,7 +46,8 @@ modal coefficient of mode j carries a relative error of about :math:`\\epsilon\\
 :math:`\\kappa_j` the mode's condition in the coordinates :math:`[\\mathbf x;
 \\dot{\\mathbf x}/\\max|\\lambda|]` (:func:`tvaopt.solvers.exact.mode_condition`; the
 caller adds the inverse's residual :math:`\\|\\mathbf V^{-1}\\mathbf V\\mathbf u -
-\\mathbf u\\|/\\epsilon`, :func:`tvaopt.solvers.exact.inverse_residual`), so the
+\\mathbf u\\|/\\epsilon`, :func:`tvaopt.solvers.exact.inverse_residual`, or its square
+where the modal start is refined, :data:`tvaopt.solvers.exact.REFINE_RESIDUAL`), so the
 kernel returns, for the relative error of :math:`\\sigma^2`,
 
 .. math:: \\epsilon \\sum_p |c_p| \\Big(\\sum_p |c_p| + \\sum_j \\kappa_j |c_j|\\Big)
@@ -194,16 +195,35 @@ def _forcing_weights(w: float, ratios: np.ndarray, t0: float, T: float, mu: np.n
             wff[p, q] = pair_weight(mu[p], mu[q], ef[p], ef[q], T)
 
 
+@njit(cache=True)
+def _modal_start(vr, vi, part, z0, a):
+    """``a = Vinv z0`` (``Vinv = vr + i vi``) for a real ``z0``: a conjugate mode's entry
+    (``part``, see :func:`conjugate_partners`) is the conjugate of its partner's."""
+    m = z0.size
+    for i in range(m):
+        if 0 <= part[i] < i:
+            a[i] = np.conj(a[part[i]])
+            continue
+        ar = ai = 0.0
+        for j in range(m):
+            ar += vr[i, j] * z0[j]
+            ai += vi[i, j] * z0[j]
+        a[i] = ar + 1j * ai
+
+
 @njit(cache=True, parallel=True)
 def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratios, a_eng,
-                      a_drv, lam, V, Vinv, cz, kappa, valid, t0, T, mean, std, err, finite):
+                      a_drv, lam, V, Vinv, cz, kappa, refine, valid, t0, T, mean, std, err,
+                      finite):
     """Window mean (oscillating part) and std of K outputs for B designs x S speeds.
 
     Shapes: ``M, C, Kst`` (B, n, n); ``eng`` (n,); ``dk, dc`` (B, n); ``ox, ov`` (B, K, n);
     ``odk, odc, oe`` (B, K); ``omega`` (1 or B, S) [rad/s]; ``ratios, a_eng, a_drv`` (H,)
     (harmonic ratio, complex engine and drive amplitudes); ``lam`` (B, 2n), ``V, Vinv``
     (B, 2n, 2n), ``cz`` (B, K, 2n) = output rows times ``V``; ``kappa`` (B, 2n) condition
-    of each mode; ``valid`` (B,). Writes ``mean, std, err`` (B, S, K) and ``finite``
+    of each mode; ``refine`` (B,): designs whose modal start gets one step of iterative
+    refinement (an inverse ``Vinv`` that is off, see :func:`tvaopt.solvers.exact.moments`);
+    ``valid`` (B,). Writes ``mean, std, err`` (B, S, K) and ``finite``
     (B, S): False where the forcing or the start is not finite (an undamped resonance).
     """
     B, S, K, F2 = M.shape[0], omega.shape[1], ox.shape[1], 2 * ratios.size
@@ -222,8 +242,8 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
         if valid[b]:
             # (an int64 index: prange's unsigned one would unify with 0 to a float)
             _design_moments(np.int64(b), M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega,
-                            ratios, a_eng, a_drv, lam, V, Vinv, cz, kappa, t0, T, muf, eff,
-                            rotf, phff, wff, mean, std, err, finite)
+                            ratios, a_eng, a_drv, lam, V, Vinv, cz, kappa, refine, t0, T, muf,
+                            eff, rotf, phff, wff, mean, std, err, finite)
         else:
             for s in range(S):
                 finite[b, s] = False
@@ -235,8 +255,8 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
 
 @njit(cache=True)
 def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratios, a_eng,
-                    a_drv, lam, V, Vinv, cz, kappa, t0, T, muf, eff, rotf, phff, wff, mean,
-                    std, err, finite):
+                    a_drv, lam, V, Vinv, cz, kappa, refine, t0, T, muf, eff, rotf, phff, wff,
+                    mean, std, err, finite):
     """Rows of design ``b`` of :func:`transient_moments` (``muf`` ... ``wff``: the forcing
     terms of each speed, see :func:`_forcing_weights`)."""
     n = M.shape[1]
@@ -254,7 +274,9 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
     X = np.empty(n, np.complex128)
     Y = np.empty((K, H), np.complex128)
     z0 = np.empty(m)
+    res = np.empty(m)
     a = np.empty(m, np.complex128)
+    da = np.empty(m, np.complex128)
     c = np.empty(P, np.complex128)
     part = np.empty(m, np.int64)
     conjugate_partners(lam[b], part)
@@ -309,15 +331,18 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
         for i in range(m):
             ok = ok and np.isfinite(z0[i])
         finite[b, s] = ok
-        for i in range(m):  # a = Vinv z0 (z0 real: a conjugate mode's is the conjugate)
-            if 0 <= part[i] < i:
-                a[i] = np.conj(a[part[i]])
-                continue
-            ar = ai = 0.0
-            for j in range(m):
-                ar += vr[i, j] * z0[j]
-                ai += vi[i, j] * z0[j]
-            a[i] = (ar + 1j * ai) * rl[i]
+        _modal_start(vr, vi, part, z0, a)
+        if refine[b]:  # one step of iterative refinement: a += Vinv (z0 - V a)
+            for r in range(m):
+                acc = z0[r]
+                for j in range(m):
+                    acc -= (V[b, r, j] * a[j]).real
+                res[r] = acc
+            _modal_start(vr, vi, part, res, da)
+            for i in range(m):
+                a[i] += da[i]
+        for i in range(m):
+            a[i] *= rl[i]
         for k in range(K):
             for h in range(H):
                 c[h] = 0.5 * Y[k, h] * rotf[bw, s, h]

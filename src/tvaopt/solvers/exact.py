@@ -116,6 +116,18 @@ and the full eigen-decomposition is taken (nearly repeated eigenvalues, see
 chains and 1e-9 for the truck driveline (its rigid-body pair, 0 and -4e-3 1/s, is nearly
 repeated against rates of 1e3 1/s), which therefore take the full path; 0.9 for three
 identical tuned masses."""
+REFINE_RESIDUAL = 1e-12
+"""Above this :func:`inverse_residual` the modal coordinates of a design's start, :math:`\\mathbf
+a = \\mathbf V^{-1}\\mathbf z_h(0)`, get one step of iterative refinement, :math:`\\mathbf a
+\\mathrel{+}= \\mathbf V^{-1}(\\mathbf z_h(0) - \\mathbf V\\mathbf a)` (both in the moments
+kernel and in the exponential sums of the extrema and time series): with :math:`\\mathbf V^{-1}
+= (\\mathbf I - \\mathbf E)\\mathbf V^{-1}_{exact}` the refined coordinates are off by
+:math:`\\mathbf E^2` instead of :math:`\\mathbf E`. Only LAPACK's path reaches it (the
+symmetric path falls back above :data:`MAX_PROBE_RESIDUAL`): bases with a nearly repeated
+pair, e.g. the truck driveline's rigid-body pair (0 and -4e-3 1/s): its inverse's residual
+measured 7.7e-12 to 5.5e-11 on one host (AMD EPYC, family 23), which made the error estimate
+of one of six random designs exceed :data:`MAX_REL_ERROR` (1.03e-9, while its actual error
+against a 50-digit evaluation was 9.4e-15; ``benchmarks/accuracy_flag.py``)."""
 PROBE = np.exp(1j * (2.399963229728653 * np.arange(256) + 0.5))
 """Entries of the probe vector of :func:`inverse_residual` (unit moduli, scattered phases)."""
 SYMMETRY_TOL = 1e-14
@@ -163,6 +175,14 @@ def inverse_residual(V: np.ndarray, Vinv: np.ndarray) -> np.ndarray:
     u = np.resize(PROBE, m)
     with np.errstate(invalid="ignore", over="ignore"):
         return np.max(np.abs((Vinv @ (V @ u[:, None]))[..., 0] - u), axis=-1)
+
+
+def _residual_and_refine(V: np.ndarray, Vinv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`inverse_residual` (B,) and which designs' modal starts get one step of
+    iterative refinement (B,): those above :data:`REFINE_RESIDUAL`."""
+    res = inverse_residual(V, Vinv)
+    with np.errstate(invalid="ignore"):
+        return res, res > REFINE_RESIDUAL
 
 
 def _symmetric(system: LinearSystem) -> bool:
@@ -268,6 +288,10 @@ def transient_expsum(system: LinearSystem, omega: np.ndarray, scenario: Scenario
     ok = ok & ok_static & np.all(np.isfinite(z0), axis=(1, 2))
     z0 = np.where(ok[:, None, None], z0, 0.0)
     a = np.einsum("bij,bsj->bsi", Vinv, z0)  # modal coordinates of the homogeneous start
+    refine = _residual_and_refine(V, Vinv)[1]
+    if refine.any():  # one step of iterative refinement, as the moments kernel does
+        r = z0[refine] - np.real(np.einsum("bij,bsj->bsi", V[refine], a[refine]))
+        a[refine] += np.einsum("bij,bsj->bsi", Vinv[refine], r)
     cz = np.concatenate([out.ox, out.ov], axis=2) @ V  # (B, K, 2n)
     g = cz[:, None, :, :] * a[:, :, None, :]  # (B, S, K, 2n)
     # The drive and engine feedthrough have no homogeneous part: they are pure harmonics.
@@ -300,9 +324,10 @@ def moments(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Ou
     a_eng = np.array([h.engine for h in hs], dtype=complex)
     a_drv = np.array([h.drive for h in hs], dtype=complex)
     cz = np.concatenate([out.ox, out.ov], axis=2) @ V
-    # each modal coefficient's relative error: eps kappa_j from the basis, plus the inverse's
-    # own residual (the start it reconstructs is off by that much)
-    kappa = mode_condition(lam, V, Vinv) + inverse_residual(V, Vinv)[:, None] / EPS
+    # each modal coefficient's relative error: eps kappa_j from the basis, plus what the
+    # inverse's own residual leaves in the start it reconstructs (refined: its square)
+    res, refine = _residual_and_refine(V, Vinv)
+    kappa = mode_condition(lam, V, Vinv) + np.where(refine, res * res, res)[:, None] / EPS
     mean, std, err = (np.empty((B, S, K)) for _ in range(3))
     finite = np.empty((B, S), dtype=bool)
     f64 = np.ascontiguousarray
@@ -311,7 +336,7 @@ def moments(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Ou
         f64(system.drive_k), f64(system.drive_c), f64(out.ox), f64(out.ov), f64(out.odk),
         f64(out.odc), f64(out.oe), f64(np.broadcast_to(omega, (omega.shape[0], S)), dtype=float),
         ratios, a_eng, a_drv, f64(lam, dtype=complex), f64(V, dtype=complex),
-        f64(Vinv, dtype=complex), f64(cz, dtype=complex), f64(kappa), valid & ok_static,
+        f64(Vinv, dtype=complex), f64(cz, dtype=complex), f64(kappa), refine, valid & ok_static,
         float(scenario.t_start), float(scenario.duration), mean, std, err, finite)
     with KERNEL_LOCK:
         transient_moments(*args)
