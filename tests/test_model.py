@@ -76,3 +76,24 @@ def test_two_stage_spring_runs_through_ivp():
     # engaged (twist reaches ~0.038 rad at 800 rpm): the stiffer stage cuts the twist range
     near, _ = evaluate(model, {**NOMINAL, "k2": 5e4, "th1": 0.03}, [800], ms, solver="ivp")
     assert near["ptp_twist"][0, 0] < 0.95 * lin["ptp_twist"][0, 0]
+
+
+def test_excitation_at_one_time_equals_eqs_21_22_written_out():
+    """Engine torque (Eq. 21, two orders with phases) and drive oscillation (Eq. 22), the
+    array form and the one-time form the integrators call at every stage, against the
+    formulas written out here."""
+    from tvaopt.model.excitation import EngineOrder, EngineTorque, LoadDrive
+    eng = EngineTorque(280.0, (EngineOrder(3.0, 500.0, 0.4), EngineOrder(1.5, 120.0, -1.1)))
+    drv = LoadDrive(amplitude=2e-3, frequency_ratio=0.7, phase=0.9)
+    w = 1300 * np.pi / 30
+    t = np.random.default_rng(5).uniform(0.0, 2.0, 25)
+    Te = 280.0 + 500.0 * np.sin(3.0 * w * t + 0.4) + 120.0 * np.sin(1.5 * w * t - 1.1)
+    phi = 2e-3 * np.sin(0.7 * w * t + 0.9)
+    rate = 2e-3 * 0.7 * w * np.cos(0.7 * w * t + 0.9)
+    np.testing.assert_allclose(eng.torque(t, w), Te, rtol=1e-13)
+    np.testing.assert_allclose(drv.oscillation(t, w), (phi, rate), rtol=1e-13)
+    for i, ti in enumerate(t):
+        assert isinstance(eng.torque_at(float(ti), w), float)
+        np.testing.assert_allclose(eng.torque_at(float(ti), w), Te[i], rtol=1e-13)
+        np.testing.assert_allclose(drv.oscillation_at(float(ti), w), (phi[i], rate[i]),
+                                   rtol=1e-13)

@@ -6,6 +6,7 @@ conversion from rpm happens once, in :func:`rpm_to_rad_s`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,6 +79,14 @@ class EngineTorque:
             out = out + o.amplitude * np.sin(o.order * omega * t + o.phase)
         return out
 
+    def torque_at(self, t: float, omega: float) -> float:
+        """:meth:`torque` [N m] at one time ``t`` [s], in scalar arithmetic (an integrator's
+        every stage: no array is made)."""
+        out = float(self.mean)
+        for o in self.orders:
+            out += float(o.amplitude) * math.sin(o.order * omega * t + float(o.phase))
+        return out
+
 
 @dataclass(frozen=True)
 class LoadDrive:
@@ -114,3 +123,10 @@ class LoadDrive:
         wg = self.frequency_ratio * omega
         arg = wg * t + self.phase
         return self.amplitude * np.sin(arg), self.amplitude * wg * np.cos(arg)
+
+    def oscillation_at(self, t: float, omega: float) -> tuple[float, float]:
+        """:meth:`oscillation` (angle [rad], rate [rad/s]) at one time ``t`` [s], in scalar
+        arithmetic."""
+        a, wg = float(self.amplitude), self.frequency_ratio * omega
+        arg = wg * t + float(self.phase)
+        return a * math.sin(arg), a * wg * math.cos(arg)

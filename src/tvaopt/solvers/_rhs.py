@@ -66,6 +66,15 @@ class NetworkRHS:
         self.python = {i: model.couplings[i] for i in net.cpl_python}
         self.nd = net.n_dof
         self.n_states = net.n_states
+        # the far side of each coupling as an index into [x; drive] (the drive: index nd)
+        self._far = np.where(net.cpl_b < 0, self.nd, net.cpl_b)
+        self._ext = np.empty(self.nd + 1)
+        # generalised forces of the coupling torques: Q = G T (-1/n on a, +1 on b)
+        self._G = np.zeros((net.n_inertia, net.cpl_a.size))
+        for i in range(net.cpl_a.size):
+            self._G[net.cpl_a[i], i] -= 1.0 / net.cpl_ratio[0, i]
+            if net.cpl_b[i] >= 0:
+                self._G[net.cpl_b[i], i] += 1.0
         x0 = self._static(model, p)
         u0 = np.zeros(net.n_states)
         tw, _ = self._twists(x0, np.zeros(self.nd), 0.0, 0.0)
@@ -77,10 +86,12 @@ class NetworkRHS:
     # ---- pieces ---------------------------------------------------------------------------
     def _twists(self, x: np.ndarray, v: np.ndarray, dphi: float, drate: float
                 ) -> tuple[np.ndarray, np.ndarray]:
-        net = self.net
-        a, b, n = net.cpl_a, net.cpl_b, net.cpl_ratio[0]
-        xb = np.where(b < 0, dphi, x[np.maximum(b, 0)])
-        vb = np.where(b < 0, drate, v[np.maximum(b, 0)])
+        net, ext, nd = self.net, self._ext, self.nd
+        a, n = net.cpl_a, net.cpl_ratio[0]
+        ext[:nd], ext[nd] = x, dphi
+        xb = ext[self._far]
+        ext[:nd], ext[nd] = v, drate
+        vb = ext[self._far]
         return x[a] / n - xb, v[a] / n - vb
 
     def _torques(self, tw: np.ndarray, rt: np.ndarray, u: np.ndarray
@@ -103,12 +114,9 @@ class NetworkRHS:
         return T, du
 
     def _inertia_forces(self, T: np.ndarray) -> np.ndarray:
-        net = self.net
-        Q = np.zeros(net.n_inertia)
-        np.add.at(Q, net.cpl_a, -T / net.cpl_ratio[0])
-        inner = net.cpl_b >= 0
-        np.add.at(Q, net.cpl_b[inner], T[inner])
-        return Q
+        """Generalised forces (n_inertia,) of the coupling torques ``T``: :math:`-T/n` on
+        each coupling's side ``a``, :math:`+T` on side ``b``."""
+        return self._G @ T
 
     def _static(self, model: Drivetrain, p: Mapping[str, np.ndarray]) -> np.ndarray:
         """Static state of all degrees of freedom (pendulums at their vertex)."""
@@ -151,9 +159,10 @@ class NetworkRHS:
         """State derivative and the requested signals at time ``t`` [s]."""
         net, nd, ni = self.net, self.nd, self.net.n_inertia
         x, v, u = z[:nd], z[nd:2 * nd], z[2 * nd:2 * nd + net.n_states]
-        dphi, drate = self.scenario.drive.oscillation(t, self.omega)
-        Te = float(self.scenario.engine.torque(t, self.omega))
-        tw, rt = self._twists(x, v, float(dphi), float(drate))
+        t = float(t)
+        dphi, drate = self.scenario.drive.oscillation_at(t, self.omega)
+        Te = self.scenario.engine.torque_at(t, self.omega)
+        tw, rt = self._twists(x, v, dphi, drate)
         T, du = self._torques(tw, rt, u)
         Q = self._inertia_forces(T)
         Tm = self.scenario.engine.mean

@@ -63,20 +63,38 @@ class _LinearRHS:
                     system.out_dc[b, rows], system.out_e[b, rows], system.out_m[b, rows] * Tm)
         self.z0 = np.concatenate([x_static, np.zeros(n)])
         self.n_states = 0
+        # One matrix for a scalar time (every integrator step): [dz; sig] = W [z; u; 1],
+        # u = (drive angle, drive rate, engine torque) [rad, rad/s, N m]
+        K = len(rows)
+        self.W = np.zeros((2 * n + K, 2 * n + 4))
+        self.W[:2 * n, :2 * n] = self.A
+        self.W[n:2 * n, 2 * n:] = np.column_stack([*self.f_drive, self.f_engine, self.f_const])
+        ox, ov, odk, odc, oe, om = self.out
+        self.W[2 * n:, :2 * n] = np.hstack([ox, ov])
+        self.W[2 * n:, 2 * n:] = np.column_stack([odk, odc, oe, om])
+        self.u = np.ones(2 * n + 4)
 
     def __call__(self, t: Any, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """State derivative and the requested signals at ``t`` (scalar or array)."""
         n = self.n
+        if np.ndim(t) == 0:
+            u = self.u
+            u[:2 * n] = z[:2 * n]
+            t = float(t)
+            u[2 * n:2 * n + 2] = self.scenario.drive.oscillation_at(t, self.omega)
+            u[2 * n + 2] = self.scenario.engine.torque_at(t, self.omega)
+            out = self.W @ u
+            return out[:2 * n], out[2 * n:]
         dphi, drate = self.scenario.drive.oscillation(t, self.omega)
         Te = self.scenario.engine.torque(t, self.omega)
         dz = self.A @ z[:2 * n]
         force = (np.multiply.outer(self.f_drive[0], dphi) + np.multiply.outer(self.f_drive[1],
                  drate) + np.multiply.outer(self.f_engine, Te))
-        dz[n:] += force + (self.f_const if np.ndim(t) == 0 else self.f_const[:, None])
+        dz[n:] += force + self.f_const[:, None]
         ox, ov, odk, odc, oe, om = self.out
         sig = (ox @ z[:n] + ov @ z[n:2 * n] + np.multiply.outer(odk, dphi)
                + np.multiply.outer(odc, drate) + np.multiply.outer(oe, Te)
-               + (om if np.ndim(t) == 0 else om[:, None]))
+               + om[:, None])
         return dz, sig
 
 
@@ -107,16 +125,15 @@ def _integrate(rhs: Any, t_end: float, t_eval: np.ndarray | None, dense: bool, n
     y0 = rhs(0.0, rhs.z0)[1]
 
     def f(t: float, z: np.ndarray) -> np.ndarray:
-        # A trial stage of a too-long step may overflow: the non-finite derivative makes the
-        # integrator reject that step and shorten it; a real blow-up ends in a step-size
-        # failure, reported below.
-        with np.errstate(over="ignore", invalid="ignore"):
-            dz, sig = rhs(t, z[:ns])
-            dev = sig - y0
-            return np.concatenate([dz, dev, dev**2]) if n_sig else dz
+        dz, sig = rhs(t, z[:ns])
+        dev = sig - y0
+        return np.concatenate([dz, dev, dev**2]) if n_sig else dz
 
     z0 = np.concatenate([rhs.z0, np.zeros(2 * n_sig)])
-    with np.errstate(over="ignore", invalid="ignore"):  # rejected trial steps, see f
+    # A trial stage of a too-long step may overflow: the non-finite derivative makes the
+    # integrator reject that step and shorten it; a real blow-up ends in a step-size failure,
+    # reported below. (The integrator calls f inside this context.)
+    with np.errstate(over="ignore", invalid="ignore"):
         sol = solve_ivp(f, (0.0, t_end), z0, method=method, rtol=rtol, atol=atol,
                         t_eval=t_eval, dense_output=dense, max_step=max_step)
     if not sol.success:
