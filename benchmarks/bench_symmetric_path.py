@@ -3,9 +3,9 @@ Usage::
 
     python benchmarks/bench_symmetric_path.py [--repeats 15]
 
-Prints, for the cases of ``bench_kernels.py`` (100 designs x 29 speeds), the std measures'
-time per design-speed on 1 and 2 threads with the symmetric path (``exact.SYMMETRIC_MIN_DOF
-= 2``: every network) and without it (LAPACK for every network), interleaved, and the
+Prints, for the cases of ``bench_kernels.py`` and the truck driveline (100 designs x 29
+speeds), the std measures' time per design-speed on 1 and 2 threads with the symmetric path
+(``exact.SYMMETRIC_MIN_DOF = 2``: every network) and without it (LAPACK for every network), interleaved, and the
 largest relative difference of the measures; then the probe residual
 (``exact.inverse_residual``) and the basis condition of the symmetric path for those chains,
 heavily damped chains, the truck driveline and three identical tuned masses.
@@ -35,7 +35,10 @@ def timings(repeats: int) -> None:
     rng = np.random.default_rng(2024)
     B, S = 100, SPEEDS.size
     print("std per design-speed, symmetric path / LAPACK path (1 thread; 2 threads):")
-    for name, model, d, ms in cases(B, rng):
+    truck = tvaopt.load_problem("truck_driveline", speed=1200)
+    d_truck = truck.decode(np.random.default_rng(3).uniform(truck.xl, truck.xu, (B, truck.n_var)))
+    for name, model, d, ms in [*cases(B, rng),
+                               ("truck", truck.model, d_truck, ["std_Tg", "std_Tf"])]:
         res, t = {}, {}
         for mode in ("sym", "lapack"):
             exact.SYMMETRIC_MIN_DOF = 2 if mode == "sym" else 10**9

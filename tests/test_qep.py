@@ -49,9 +49,12 @@ CASES = {
     "dense network": lambda: (from_dict(dense_network(5)), {}),
     "truck driveline": truck,
 }
-FULL_PATH = {"truck driveline"}
-"""Cases whose basis fails the probe (the truck's rigid-body pair, 0 and -4e-3 1/s, is
-nearly repeated against rates of 1e3 1/s): they take LAPACK's full decomposition."""
+FULL_PATH: set[str] = set()
+"""Cases whose basis fails the probe and takes LAPACK's full decomposition. None since the
+modal start is refined (:data:`tvaopt.solvers.exact.REFINE_RESIDUAL`): the truck's
+rigid-body pair, 0 and -4e-3 1/s, nearly repeated against rates of 1e3 1/s, leaves a residual
+of up to 2e-9, under :data:`tvaopt.solvers.exact.MAX_PROBE_RESIDUAL` (repeated eigenvalues:
+``test_repeated_eigenvalues_take_the_full_decomposition``)."""
 
 
 def _full_path(monkeypatch) -> None:
@@ -86,15 +89,23 @@ def test_symmetric_modes_are_eigenvectors_with_their_inverse(case):
     # left eigenvectors: rows of Vinv satisfy w A = lam w
     lres = np.abs(Vinv @ A - lam[:, :, None] * Vinv).max(axis=(1, 2))
     assert np.all(lres <= 1e-12 * scale * np.abs(Vinv).max(axis=(1, 2)))
-    # the same basis as LAPACK's, up to each column's scale: the inverses' products agree
+    # the same basis as LAPACK's, up to each column's scale: the inverses' products agree;
+    # the columns of a nearly repeated pair (gap below 1e-6 of the largest rate: the truck's
+    # rigid-body pair) are determined only to eps |A| / gap, by LAPACK as well
     lam0, V0 = np.linalg.eig(A)
     for b in range(A.shape[0]):
         order = [int(np.argmin(np.abs(lam0[b] - x))) for x in lam[b]]
         assert sorted(order) == list(range(A.shape[-1]))  # distinct eigenvalues here
         P = V0[b][:, order]
         ratio = np.linalg.inv(P) @ V[b]
-        off = np.abs(ratio - np.diag(np.diag(ratio))).max()
-        assert off <= 1e-14 * np.linalg.cond(P, 1), (b, off)
+        off = np.abs(ratio - np.diag(np.diag(ratio))).max(axis=0)
+        gap = np.abs(lam[b][:, None] - lam[b][None, :]) + np.diag(np.full(lam.shape[1], np.inf))
+        gap = gap.min(axis=1)
+        close = gap < 1e-6 * np.abs(lam[b]).max()
+        tol = 1e-14 * np.linalg.cond(P, 1) + np.where(
+            close, 10 * np.finfo(float).eps * np.abs(A[b]).sum(axis=0).max() / gap, 0.0)
+        assert np.all(off <= tol), (b, off, tol)
+        assert case != "truck driveline" or close.sum() == 2  # the pair, and it alone
 
 
 @pytest.mark.parametrize("case", list(CASES))

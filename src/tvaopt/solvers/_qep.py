@@ -35,7 +35,9 @@ lose accuracy as :math:`\\epsilon\\|\\mathbf A\\|/\\text{gap}`. So
 :func:`tvaopt.solvers.exact.eigen` probes :math:`\\mathbf V^{-1}\\mathbf V = \\mathbf I` on
 one vector (:func:`tvaopt.solvers.exact.inverse_residual`) and takes the full
 eigen-decomposition (LAPACK, and the inverse) for a design that fails the probe or whose
-basis is ill-conditioned.
+basis is ill-conditioned; a nearly repeated pair's smaller residual is removed from the
+modal start by one step of iterative refinement
+(:data:`tvaopt.solvers.exact.REFINE_RESIDUAL`).
 """
 
 from __future__ import annotations

@@ -108,24 +108,25 @@ against LAPACK path, two runs in one process each,
 ``benchmarks/bench_symmetric_path.py``): ``dmf`` (2 dof) 1.15-1.39 against
 1.03-1.42 us, ``dmf_tmd`` (3) 1.54-1.59 against 1.68-1.72 us: no clear gain, so the paper's
 networks keep LAPACK's path; chains of 16: 11.9 against 14.4 us."""
-MAX_PROBE_RESIDUAL = 1e-12
+MAX_PROBE_RESIDUAL = 1e-8
 """Above this :func:`inverse_residual` the symmetric path's basis of a design is not trusted
-and the full eigen-decomposition is taken (nearly repeated eigenvalues, see
-:mod:`tvaopt.solvers._qep`). Measured (``benchmarks/bench_symmetric_path.py``): at most
+and the full eigen-decomposition is taken (repeated eigenvalues, see
+:mod:`tvaopt.solvers._qep`). Below it the rows are an inverse to that residual, and the
+modal start is refined above :data:`REFINE_RESIDUAL`, which leaves its square (1e-16 at
+most). Measured (``benchmarks/bench_symmetric_path.py``, ``tests/test_qep.py``): at most
 2.2e-13 for the chains of ``benchmarks/bench_kernels.py``; 2.5e-12 for heavily damped
-chains and 1e-9 for the truck driveline (its rigid-body pair, 0 and -4e-3 1/s, is nearly
-repeated against rates of 1e3 1/s), which therefore take the full path; 0.9 for three
-identical tuned masses."""
+chains; 5e-11 to 1.6e-9 for the truck driveline (its rigid-body pair, 0 and -4e-3 1/s, is
+nearly repeated against rates of 1e3 1/s; its std measures equal the full path's to 1.0e-12,
+100 designs x 29 speeds); 0.9 for three identical tuned masses (a repeated pair)."""
 REFINE_RESIDUAL = 1e-12
 """Above this :func:`inverse_residual` the modal coordinates of a design's start, :math:`\\mathbf
 a = \\mathbf V^{-1}\\mathbf z_h(0)`, get one step of iterative refinement, :math:`\\mathbf a
 \\mathrel{+}= \\mathbf V^{-1}(\\mathbf z_h(0) - \\mathbf V\\mathbf a)` (both in the moments
 kernel and in the exponential sums of the extrema and time series): with :math:`\\mathbf V^{-1}
-= (\\mathbf I - \\mathbf E)\\mathbf V^{-1}_{exact}` the refined coordinates are off by
-:math:`\\mathbf E^2` instead of :math:`\\mathbf E`. Only LAPACK's path reaches it (the
-symmetric path falls back above :data:`MAX_PROBE_RESIDUAL`): bases with a nearly repeated
-pair, e.g. the truck driveline's rigid-body pair (0 and -4e-3 1/s): its inverse's residual
-measured 7.7e-12 to 5.5e-11 on one host (AMD EPYC, family 23), which made the error estimate
+\\mathbf V = \\mathbf I - \\mathbf E` the refined coordinates are off by :math:`\\mathbf E^2`
+instead of :math:`\\mathbf E`. Bases with a nearly repeated pair reach it on both paths, e.g.
+the truck driveline's rigid-body pair: LAPACK's inverse of its basis left residuals of 7.7e-12
+to 5.5e-11 on one host (AMD EPYC, family 23), whose first-order term made the error estimate
 of one of six random designs exceed :data:`MAX_REL_ERROR` (1.03e-9, while its actual error
 against a 50-digit evaluation was 9.4e-15; ``benchmarks/accuracy_flag.py``)."""
 PROBE = np.exp(1j * (2.399963229728653 * np.arange(256) + 0.5))
