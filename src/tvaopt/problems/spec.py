@@ -179,12 +179,13 @@ def parse_speeds(value: Any, where: str, key: str = "speeds") -> tuple[float, ..
         if step <= 0 or stop <= start:
             raise InputError(key, dict(t), "start < stop and step > 0", where=where)
         count = np.floor((stop - start) / step + 1e-9) + 1  # a float: no overflow, no array
-        if count > MAX_SPEEDS:
+        off_grid = count <= MAX_SPEEDS and not np.isclose(start + step * (count - 1), stop)
+        if count + off_grid > MAX_SPEEDS:  # a stop off the grid is appended, and counts
+            n = count + off_grid
             raise InputError(key, dict(t), f"a grid of at most {MAX_SPEEDS:,} speeds (this "
-                             f"one: {count:.3g})", where=where)
-        n = int(count)
-        grid = start + step * np.arange(n)
-        if not np.isclose(grid[-1], stop):
+                             f"one: {f'{n:,.0f}' if n < 1e6 else f'{n:.3g}'})", where=where)
+        grid = start + step * np.arange(int(count))
+        if off_grid:
             grid = np.append(grid, stop)
         values = [float(x) for x in grid]
     elif isinstance(value, list | tuple | np.ndarray):
