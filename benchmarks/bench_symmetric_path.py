@@ -5,9 +5,10 @@ Usage::
 
 Prints, for the cases of ``bench_kernels.py`` and the truck driveline (100 designs x 29
 speeds), the std measures' time per design-speed on 1 and 2 threads with the symmetric path
-(``exact.SYMMETRIC_MIN_DOF = 2``: every network) and without it (LAPACK for every network), interleaved, and the
-largest relative difference of the measures; then the probe residual
-(``exact.inverse_residual``) and the basis condition of the symmetric path for those chains,
+(``exact.SYMMETRIC_MIN_DOF = 2``: every network) and without it (LAPACK for every network),
+interleaved, and the largest relative difference of the measures; then the probe residual
+(``exact.inverse_residual``), the basis condition and the largest eigenpair backward error of
+the symmetric path for those chains,
 heavily damped chains, the truck driveline and three identical tuned masses.
 """
 
@@ -70,13 +71,15 @@ def probes() -> None:
     items.append(("truck driveline", p.model,
                   p.decode(np.random.default_rng(3).uniform(p.xl, p.xu, (6, p.n_var)))))
     items.append(("three identical TMDs", from_dict(triplet_absorbers()), {}))
-    print(f"symmetric path: probe residual (limit {exact.MAX_PROBE_RESIDUAL:.0e}) and "
-          "condition, largest over the designs:")
+    print(f"symmetric path: probe residual (limit {exact.MAX_PROBE_RESIDUAL:.0e}), "
+          f"condition and eigenpair backward error (limit {exact.MAX_BACKWARD_ERROR:.0e}), "
+          "largest over the designs:")
     for name, model, d in items:
         s = model.assemble(d)
-        lam, V, W = exact._symmetric_eigen(s, s.state_matrix())
+        lam, V, W, back = exact._symmetric_eigen(s, s.state_matrix())
         print(f"  {name:24s} probe {exact.inverse_residual(V, W).max():.1e}  "
-              f"condition {exact.condition(lam, V, W).max():.1e}")
+              f"condition {exact.condition(lam, V, W).max():.1e}  "
+              f"backward error {back.max():.1e}")
 
 
 def main() -> None:

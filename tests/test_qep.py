@@ -71,7 +71,9 @@ def test_symmetric_modes_are_eigenvectors_with_their_inverse(case):
     A = system.state_matrix()
     lam = np.linalg.eigvals(A).astype(complex)
     V, Vinv = np.empty(A.shape, complex), np.empty(A.shape, complex)
-    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv)
+    back = np.empty(A.shape[0])
+    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv, back)
+    assert np.all(back <= 1e-13), back.max()  # eigenpairs to rounding (up to 3e-15 here)
     scale = np.abs(A).max(axis=(1, 2))
     resid = np.abs(A @ V - V * lam[:, None, :]).max(axis=(1, 2))
     assert np.all(resid <= 1e-13 * scale)
@@ -141,7 +143,7 @@ def test_repeated_eigenvalues_take_the_full_decomposition(monkeypatch):
     A = system.state_matrix()
     lam = np.linalg.eigvals(A).astype(complex)
     V, Vinv = np.empty(A.shape, complex), np.empty(A.shape, complex)
-    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv)
+    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv, np.empty(1))
     # the condition from these rows says nothing (it is 14: they are not the inverse); the
     # probe sees it
     assert exact.inverse_residual(V, Vinv)[0] > 0.1
@@ -247,3 +249,23 @@ def test_an_inexact_inverse_is_refined_and_what_is_left_counted():
         series = exact.transient_expsum(system, omega, sc, out, (lam, V, bent, ok))[0]
         np.testing.assert_allclose(series.on_grid(t), ref, rtol=0,
                                    atol=1e-12 * np.abs(ref).max())
+
+
+def test_eigenpairs_off_by_more_than_rounding_take_the_full_decomposition(monkeypatch):
+    """The right vectors carry the response (refining the start mends only the inverse), so
+    the symmetric path checks each pair's backward error: eigenvalues off by 1e-9 (relative;
+    LAPACK's are backward stable) give vectors of a nearby pencil, which the check sees
+    (the probe alone would pass them), and the design takes the full decomposition."""
+    model = from_dict(chain(8))
+    system = model.assemble(chain_designs(8, 4, 9))
+    good = exact.eigen(system)
+    true_eigvals = np.linalg.eigvals
+    monkeypatch.setattr(np.linalg, "eigvals", lambda A: true_eigvals(A) * (1 + 1e-9))
+    _, V, Vinv, back = exact._symmetric_eigen(system, system.state_matrix())
+    assert np.all(back > 100 * exact.MAX_BACKWARD_ERROR)  # 8.9e-10 to 1.5e-9
+    assert np.all(exact.inverse_residual(V, Vinv) <= exact.MAX_PROBE_RESIDUAL)
+    lam1, V1, _, ok = exact.eigen(system)
+    assert ok.all()
+    np.testing.assert_allclose(lam1, good[0], rtol=1e-13)
+    A = system.state_matrix()
+    assert np.abs(A @ V1 - V1 * lam1[:, None, :]).max() <= 1e-13 * np.abs(A).max()

@@ -131,14 +131,39 @@ def _null_vector(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: 
             x[r] /= big
 
 
+@njit(cache=True)
+def _backward_error(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: int,
+                    x: np.ndarray) -> float:
+    """:math:`\\|\\mathbf Q(\\lambda)\\mathbf x\\|_\\infty / (\\|\\mathbf Q(\\lambda)\\|_\\infty
+    \\|\\mathbf x\\|_\\infty)` of one pair (moduli as :math:`|re| + |im|`; NaN if not
+    finite)."""
+    n = M.shape[0]
+    l2 = lam * lam
+    res = norm = big = 0.0
+    for r in range(n):
+        acc = 0j
+        row = 0.0
+        for c in range(max(0, r - bw), min(n, r + bw + 1)):
+            q = l2 * M[r, c] + lam * C[r, c] + K[r, c]
+            acc += q * x[c]
+            row += abs(q.real) + abs(q.imag)
+        res = max(res, abs(acc.real) + abs(acc.imag))
+        norm = max(norm, row)
+        big = max(big, abs(x[r].real) + abs(x[r].imag))
+    out = res / (norm * big)
+    return out if np.isfinite(out) else np.nan
+
+
 @njit(cache=True, parallel=True)
 def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray,
-                    V: np.ndarray, Vinv: np.ndarray) -> None:
+                    V: np.ndarray, Vinv: np.ndarray, back: np.ndarray) -> None:
     """Eigenvectors ``V`` (B, 2n, 2n; columns of unit 2-norm) and their inverse ``Vinv`` from
     the eigenvalues ``lam`` (B, 2n; conjugate pairs adjacent) of symmetric networks ``M, C,
     K`` (B, n, n): see the module docstring. A mode whose normalisation vanishes (a defective
-    eigenvalue) gets a non-finite row of ``Vinv``.
-
+    eigenvalue) gets a non-finite row of ``Vinv``. ``back`` (B,): each design's largest
+    backward error of a pair, :math:`\\|\\mathbf Q(\\lambda)\\mathbf x\\|_\\infty /
+    (\\|\\mathbf Q(\\lambda)\\|_\\infty \\|\\mathbf x\\|_\\infty)` (rounding: about 1e-16;
+    NaN if not finite).
     """
     B, m = lam.shape
     n = m // 2
@@ -147,6 +172,7 @@ def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray
         piv = np.empty(n, np.int64)
         x = np.empty(n, np.complex128)
         bw = bandwidth(M[b], C[b], K[b])
+        back[b] = 0.0
         for j in range(m):
             lj = lam[b, j]
             if j > 0 and lj.imag < 0 and lam[b, j - 1] == np.conj(lj):
@@ -155,6 +181,7 @@ def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray
                     Vinv[b, j, i] = np.conj(Vinv[b, j - 1, i])
                 continue
             _null_vector(lj, M[b], C[b], K[b], bw, Q, piv, x)
+            back[b] = max(back[b], _backward_error(lj, M[b], C[b], K[b], bw, x))
             s = 0.0
             for r in range(n):
                 s += (1.0 + abs(lj) ** 2) * (x[r].real ** 2 + x[r].imag ** 2)

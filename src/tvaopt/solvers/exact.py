@@ -118,6 +118,14 @@ most). Measured (``benchmarks/bench_symmetric_path.py``, ``tests/test_qep.py``):
 chains; 5e-11 to 1.6e-9 for the truck driveline (its rigid-body pair, 0 and -4e-3 1/s, is
 nearly repeated against rates of 1e3 1/s; its std measures equal the full path's to 1.0e-12,
 100 designs x 29 speeds); 0.9 for three identical tuned masses (a repeated pair)."""
+MAX_BACKWARD_ERROR = 1e-12
+"""Above this backward error of an eigenpair of the symmetric path,
+:math:`\\|\\mathbf Q(\\lambda)\\mathbf x\\|_\\infty / (\\|\\mathbf Q(\\lambda)\\|_\\infty
+\\|\\mathbf x\\|_\\infty)`, a design takes the full eigen-decomposition: the right vectors
+carry the response (the refinement only mends the inverse), so they must be eigenvectors to
+rounding whatever the probe says. Measured: at most 1.3e-14 for the chains of
+``benchmarks/bench_kernels.py``, 3e-15 for the cases of ``tests/test_qep.py``; eigenvalues
+off by 1e-9 relative give 8.9e-10 to 1.5e-9."""
 REFINE_RESIDUAL = 1e-12
 """Above this :func:`inverse_residual` the modal coordinates of a design's start, :math:`\\mathbf
 a = \\mathbf V^{-1}\\mathbf z_h(0)`, get one step of iterative refinement, :math:`\\mathbf a
@@ -203,17 +211,19 @@ def _full_eigen(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _symmetric_eigen(system: LinearSystem, A: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """As :func:`_full_eigen`, for symmetric networks: eigenvalues only (``np.linalg.eigvals``),
-    the vectors and their inverse from them (:func:`tvaopt.solvers._qep.symmetric_modes`)."""
+    the vectors and their inverse from them (:func:`tvaopt.solvers._qep.symmetric_modes`),
+    and each design's largest backward error of an eigenpair (B,)."""
     parts = thread_map(np.linalg.eigvals, _split(A))
     lam = np.ascontiguousarray(np.concatenate(parts), dtype=complex)
     V = np.empty(A.shape, dtype=complex)
     Vinv = np.empty(A.shape, dtype=complex)
+    back = np.empty(A.shape[0])
     f64 = np.ascontiguousarray
     with KERNEL_LOCK:
-        symmetric_modes(lam, f64(system.M), f64(system.C), f64(system.K), V, Vinv)
-    return lam, V, Vinv
+        symmetric_modes(lam, f64(system.M), f64(system.C), f64(system.K), V, Vinv, back)
+    return lam, V, Vinv, back
 
 
 def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -224,18 +234,19 @@ def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     Networks of :data:`SYMMETRIC_MIN_DOF` or more degrees of freedom with symmetric matrices
     take the eigenvalues alone from LAPACK and the vectors and their inverse from the
     quadratic eigenvalue problem (:mod:`tvaopt.solvers._qep`); a design that path leaves
-    ill-conditioned, or whose inverse fails the probe (:data:`MAX_PROBE_RESIDUAL`: nearly
-    repeated eigenvalues), is decomposed by ``np.linalg.eig`` and inverted instead.
+    ill-conditioned, with an eigenpair's backward error above :data:`MAX_BACKWARD_ERROR`, or
+    whose inverse fails the probe (:data:`MAX_PROBE_RESIDUAL`: repeated eigenvalues), is
+    decomposed by ``np.linalg.eig`` and inverted instead.
     """
     n = system.dof
     A = system.state_matrix()
     finite = np.all(np.isfinite(A), axis=(1, 2))  # overflowed far outside any bounds
     A = np.where(finite[:, None, None], A, np.eye(2 * n))
     if n >= SYMMETRIC_MIN_DOF and _symmetric(system):
-        lam, V, Vinv = _symmetric_eigen(system, A)
+        lam, V, Vinv, back = _symmetric_eigen(system, A)
         cond = condition(lam, V, Vinv)
         with np.errstate(invalid="ignore"):
-            redo = (~(cond < MAX_EIGVEC_CONDITION)
+            redo = (~(cond < MAX_EIGVEC_CONDITION) | ~(back <= MAX_BACKWARD_ERROR)
                     | ~(inverse_residual(V, Vinv) <= MAX_PROBE_RESIDUAL))
         if redo.any():
             lam[redo], V[redo], Vinv[redo] = _full_eigen(A[redo])
