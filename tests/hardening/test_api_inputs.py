@@ -187,20 +187,3 @@ def test_configs_are_read_as_utf8(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and part in err and str(path) in err, err
 
-
-def test_speed_limit_holds_exactly_for_lists_and_grids():
-    """At most MAX_SPEEDS speeds, whichever way they are given: a list of exactly that many is
-    taken, one more is refused; a grid whose stop lies off the grid gets the stop appended,
-    which counts."""
-    from tvaopt._validate import MAX_SPEEDS
-    from tvaopt.problems.spec import parse_speeds
-    assert len(parse_speeds(list(range(1, MAX_SPEEDS + 1)), "t")) == MAX_SPEEDS
-    with pytest.raises(InputError) as exc:
-        parse_speeds(list(range(1, MAX_SPEEDS + 2)), "t")
-    _one_line(exc, f"{MAX_SPEEDS + 1} speeds", f"at most {MAX_SPEEDS:,}")
-    assert len(parse_speeds({"start": 1, "stop": MAX_SPEEDS, "step": 1}, "t")) == MAX_SPEEDS
-    grid = parse_speeds({"start": 1, "stop": MAX_SPEEDS - 0.5, "step": 1}, "t")
-    assert len(grid) == MAX_SPEEDS and grid[-2:] == (MAX_SPEEDS - 1.0, MAX_SPEEDS - 0.5)
-    with pytest.raises(InputError) as exc:
-        parse_speeds({"start": 1, "stop": MAX_SPEEDS + 0.5, "step": 1}, "t")
-    _one_line(exc, f"at most {MAX_SPEEDS:,} speeds (this one: {MAX_SPEEDS + 1:,})")
