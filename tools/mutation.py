@@ -65,6 +65,7 @@ PHYSICS = ["tests/test_value_types.py", "tests/test_modal_oracle.py",
            "tests/test_friction.py", "tests/test_compiled.py",
            "tests/test_compiled_agreement.py", "tests/hardening/test_extreme_designs.py"]
 PROBLEMS = ["tests/test_paper_data.py", "tests/problems", "tests/test_input_errors.py",
+            "tests/hardening/test_api_inputs.py",  # load_problem's and the API's bad inputs
             "tests/sensitivity/test_gsa_problems.py", "tests/studies/test_configs.py",
             "tests/hardening/test_validate_equals_run.py"]  # every bad config, one line each
 TEST_MAP: list[tuple[str, list[str]]] = [
