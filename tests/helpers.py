@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 # the paper's numbers live in the package (tvaopt.paper, checked against the paper's text by
 # tests/test_paper_data.py); the tests read them from there
@@ -63,3 +64,13 @@ def chain_designs(n: int, B: int, seed: int, c_max: float = 50.0) -> dict[str, n
     d |= {f"k{i}": rng.uniform(5e3, 5e4, B) for i in range(n - 1)}
     d |= {f"c{i}": rng.uniform(0.0, c_max, B) for i in range(n - 1)}
     return d
+
+
+def one_line(exc: pytest.ExceptionInfo, *parts: str) -> str:
+    """The error message is one line, in the InputError format (``allowed:``), and holds
+    every one of ``parts``; returns it."""
+    msg = str(exc.value)
+    assert "\n" not in msg and "allowed:" in msg, msg
+    for p in parts:
+        assert p in msg, (p, msg)
+    return msg

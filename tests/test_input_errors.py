@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import NOMINAL
+from helpers import NOMINAL, one_line
 from tvaopt.errors import InputError, SimulationError
 from tvaopt.model import EngineOrder, LoadDrive, dmf
 from tvaopt.scenario import Scenario
@@ -168,12 +168,6 @@ def test_malformed_scenario_table_in_a_problem_file(tmp_path, table, match):
         load_problem(f, speed=800)
 
 
-def _parts(exc: pytest.ExceptionInfo, *parts: str) -> None:
-    msg = str(exc.value)
-    assert "\n" not in msg, msg
-    for p in parts:
-        assert p in msg, (p, msg)
-
 
 def test_speed_limit_holds_exactly_for_lists_and_grids():
     """At most MAX_SPEEDS speeds, whichever way they are given: a list of exactly that many is
@@ -184,10 +178,10 @@ def test_speed_limit_holds_exactly_for_lists_and_grids():
     assert len(parse_speeds(list(range(1, MAX_SPEEDS + 1)), "t")) == MAX_SPEEDS
     with pytest.raises(InputError) as exc:
         parse_speeds(list(range(1, MAX_SPEEDS + 2)), "t")
-    _parts(exc, f"{MAX_SPEEDS + 1} speeds", f"at most {MAX_SPEEDS:,}")
+    one_line(exc, f"{MAX_SPEEDS + 1} speeds", f"at most {MAX_SPEEDS:,}")
     assert len(parse_speeds({"start": 1, "stop": MAX_SPEEDS, "step": 1}, "t")) == MAX_SPEEDS
     grid = parse_speeds({"start": 1, "stop": MAX_SPEEDS - 0.5, "step": 1}, "t")
     assert len(grid) == MAX_SPEEDS and grid[-2:] == (MAX_SPEEDS - 1.0, MAX_SPEEDS - 0.5)
     with pytest.raises(InputError) as exc:
         parse_speeds({"start": 1, "stop": MAX_SPEEDS + 0.5, "step": 1}, "t")
-    _parts(exc, f"at most {MAX_SPEEDS:,} speeds (this one: {MAX_SPEEDS + 1:,})")
+    one_line(exc, f"at most {MAX_SPEEDS:,} speeds (this one: {MAX_SPEEDS + 1:,})")

@@ -7,17 +7,9 @@ import numpy as np
 import pytest
 
 import tvaopt
-from helpers import NOMINAL
+from helpers import NOMINAL, one_line
 from tvaopt.errors import InputError
 from tvaopt.problems import list_problems, load_problem
-
-
-def _one_line(exc: pytest.ExceptionInfo, *parts: str) -> str:
-    msg = str(exc.value)
-    assert "\n" not in msg and "allowed:" in msg, msg
-    for p in parts:
-        assert p in msg, (p, msg)
-    return msg
 
 
 @pytest.mark.parametrize("speed", [np.int64(800), np.int32(800), np.float32(800.0),
@@ -64,7 +56,7 @@ def test_numpy_scalars_are_numbers(speed):
 def test_bad_overrides_are_one_line(kwargs, parts):
     with pytest.raises(InputError) as exc:
         load_problem("dmf", **kwargs)
-    _one_line(exc, *parts)
+    one_line(exc, *parts)
 
 
 @pytest.mark.parametrize(("speeds", "parts"), [
@@ -76,26 +68,26 @@ def test_bad_overrides_are_one_line(kwargs, parts):
 def test_speed_grids_are_checked_before_allocating(speeds, parts):
     with pytest.raises(InputError) as exc:
         load_problem("dmf_range", speeds=speeds)
-    _one_line(exc, *parts)
+    one_line(exc, *parts)
 
 
 def test_public_calls_with_a_wrong_shape_or_type():
     with pytest.raises(InputError) as exc:
         load_problem(5)  # type: ignore[arg-type]
-    _one_line(exc, "problem = 5", "a problem name")
+    one_line(exc, "problem = 5", "a problem name")
     empty = {k: np.array([]) for k in NOMINAL}
     with pytest.raises(InputError) as exc:
         tvaopt.evaluate(tvaopt.dmf(), empty, 800, ["std_Tg"])
-    _one_line(exc, "an empty batch", "at least one design")
+    one_line(exc, "an empty batch", "at least one design")
     with pytest.raises(InputError) as exc:
         load_problem("dmf", speed=800).measure(np.empty((0, 4)), ["std_Tg"])
-    _one_line(exc, "at least one design")
+    one_line(exc, "at least one design")
     with pytest.raises(InputError) as exc:
         tvaopt.simulate(tvaopt.dmf(), NOMINAL, [800, 900])
-    _one_line(exc, "speed_rpm = [800, 900]", "one engine speed")
+    one_line(exc, "speed_rpm = [800, 900]", "one engine speed")
     with pytest.raises(InputError) as exc:
         tvaopt.modal_analysis(tvaopt.dmf(), {**NOMINAL, "Jp": True})
-    _one_line(exc, "Jp = True")
+    one_line(exc, "Jp = True")
 
 
 def _problem_file(tmp_path, old: str, new: str, name: str = "p.toml") -> str:
@@ -124,7 +116,7 @@ def test_bad_problem_files(tmp_path, old, new, parts):
         return
     with pytest.raises(InputError) as exc:
         load_problem(path, speed=800)
-    _one_line(exc, path, *parts)
+    one_line(exc, path, *parts)
 
 
 def test_an_ivp_problem_file_cannot_ask_for_the_steady_state(tmp_path):
@@ -133,7 +125,7 @@ def test_an_ivp_problem_file_cannot_ask_for_the_steady_state(tmp_path):
     path.write_text(text.replace('response = "transient"', 'response = "steady"'))
     with pytest.raises(InputError) as exc:
         load_problem(path, speed=800)
-    _one_line(exc, str(path), "response = 'steady'", "'transient' for solver 'ivp'")
+    one_line(exc, str(path), "response = 'steady'", "'transient' for solver 'ivp'")
 
 
 def test_named_designs_of_problem_files_are_physical(tmp_path):
@@ -150,7 +142,7 @@ def test_named_designs_of_problem_files_are_physical(tmp_path):
                                                             values.items()) + "\n")
         with pytest.raises(InputError) as exc:
             load_problem(path, speed=800)
-        _one_line(exc, *parts)
+        one_line(exc, *parts)
 
 
 def test_problem_files_are_read_as_utf8(tmp_path):
@@ -162,12 +154,12 @@ def test_problem_files_are_read_as_utf8(tmp_path):
     latin.write_bytes(text.replace("# ", "# caf\xe9 ", 1).encode("latin-1"))
     with pytest.raises(InputError) as exc:
         load_problem(latin, speed=800)
-    _one_line(exc, str(latin), "a UTF-8 text file (byte")
+    one_line(exc, str(latin), "a UTF-8 text file (byte")
     folder = tmp_path / "folder.toml"
     folder.mkdir()
     with pytest.raises(InputError) as exc:
         load_problem(folder, speed=800)
-    _one_line(exc, str(folder))
+    one_line(exc, str(folder))
 
 
 def test_configs_are_read_as_utf8(tmp_path, capsys):
@@ -186,4 +178,3 @@ def test_configs_are_read_as_utf8(tmp_path, capsys):
         assert main(["validate", str(path)]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and part in err and str(path) in err, err
-
