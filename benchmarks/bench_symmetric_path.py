@@ -77,9 +77,10 @@ def probes() -> None:
     for name, model, d in items:
         s = model.assemble(d)
         lam, V, W, back = exact._symmetric_eigen(s, s.state_matrix())
+        full = exact.inverse_residual(*exact._full_eigen(s.state_matrix())[1:])
         print(f"  {name:24s} probe {exact.inverse_residual(V, W).max():.1e}  "
               f"condition {exact.condition(lam, V, W).max():.1e}  "
-              f"backward error {back.max():.1e}")
+              f"backward error {back.max():.1e}  (LAPACK's inverse: probe {full.max():.1e})")
 
 
 def main() -> None:
