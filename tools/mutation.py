@@ -20,6 +20,7 @@ Usage::
     python tools/mutation.py --sample 200 --seed 3 --jobs 2 --out mutation.json
     python tools/mutation.py --hand-only     # just the hand-written list
     python tools/mutation.py --list          # every mutant id, and the equivalent ones
+    python tools/mutation.py --check-map     # every test file mapped or listed as not concerned
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ PHYSICS = ["tests/test_value_types.py", "tests/test_modal_oracle.py",
            # on main since this list was written (files that do not exist are left out)
            "tests/test_networks.py", "tests/test_cpva.py", "tests/test_plugins.py",
            "tests/test_readme_network.py", "tests/test_kernels.py", "tests/test_qep.py",
-           "tests/test_extrema.py",
+           "tests/test_extrema.py", "tests/outputs/test_orders.py",
            "tests/test_friction.py", "tests/test_compiled.py",
            "tests/test_compiled_agreement.py", "tests/hardening/test_extreme_designs.py"]
 PROBLEMS = ["tests/test_paper_data.py", "tests/problems", "tests/test_input_errors.py",
@@ -82,6 +83,55 @@ TEST_MAP: list[tuple[str, list[str]]] = [
     ("src/tvaopt/compare/*", ["tests/compare"]),
     ("*", ["tests"]),
 ]
+
+# Test files that TEST_MAP sends no mutant of the targets to, each with why: every test file
+# is either mapped above or listed here (``--check-map``, and tests/tools/test_mutation_map.py),
+# so a new test cannot sit where no mutant ever meets it without someone deciding so.
+NOT_CONCERNED: dict[str, str] = {
+    "tests/cli/*": "the command line's arguments, help and messages; no physics or problem data",
+    "tests/explorer/*": "the explorer page and its browser checks read written fronts",
+    "tests/hardening/test_cli_inputs.py": "bad command-line arguments",
+    "tests/hardening/test_empty_fronts.py": "result files of a front with no feasible design",
+    "tests/hardening/test_faults.py": "killed runs, Ctrl-C, stale folders",
+    "tests/hardening/test_io_checks.py": "damaged result files",
+    "tests/outputs/test_empty_front.py": "figures and tables of an empty front",
+    "tests/outputs/test_figures.py": "figure files",
+    "tests/studies/test_beyond_*.py": "slow (outside the fast suite the script runs); the "
+                                      "physics they rest on is mapped (test_networks, "
+                                      "test_cpva, test_friction, tests/problems/test_robust)",
+    "tests/studies/test_paper_run.py": "slow; the numbers of its tables are pinned by "
+                                       "tests/test_reproduction.py, which is mapped",
+    "tests/studies/test_compare_study.py": "the comparison study's runner and outputs",
+    "tests/studies/test_runs.py": "study runs: resume, reproducibility, Dask, CLI",
+    "tests/test_io.py": "Pareto CSVs and their metadata",
+    "tests/test_plotting.py": "figures",
+    "tests/tools/*": "this script itself",
+}
+
+
+def unmapped_tests() -> tuple[list[str], list[str]]:
+    """Test files neither mapped by TEST_MAP nor listed in NOT_CONCERNED, and stale entries.
+
+    Returns
+    -------
+    unmapped : list of str
+        ``tests/**/test_*.py`` files (relative to the repository) that no TEST_MAP entry but
+        the final ``"*"`` names (directly or through a folder) and NOT_CONCERNED does not list.
+    stale : list of str
+        NOT_CONCERNED keys that match no test file, or match a mapped one.
+    """
+    files = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "tests").rglob("test_*.py"))
+    mapped = set()
+    for pattern, tests in TEST_MAP:
+        if pattern == "*":
+            continue
+        for t in tests:
+            mapped |= {f for f in files if f == t or f.startswith(t.rstrip("/") + "/")}
+    listed = {key: [f for f in files if fnmatch.fnmatch(f, key)] for key in NOT_CONCERNED}
+    unmapped = [f for f in files if f not in mapped
+                and not any(f in hits for hits in listed.values())]
+    stale = [key for key, hits in listed.items() if not hits or any(f in mapped for f in hits)]
+    return unmapped, stale
 
 
 @dataclass
@@ -243,8 +293,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=0.0,
                     help="seconds per mutant (default: 5 x the baseline + 60)")
     ap.add_argument("--list", action="store_true", help="list the mutants and equivalents")
+    ap.add_argument("--check-map", action="store_true",
+                    help="check that every test file is mapped or listed as not concerned")
     ap.add_argument("--out", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
+    if args.check_map:
+        unmapped, stale = unmapped_tests()
+        for f in unmapped:
+            print(f"not in TEST_MAP nor NOT_CONCERNED: {f}")
+        for key in stale:
+            print(f"NOT_CONCERNED entry matches no test file or a mapped one: {key}")
+        print("test map: ok" if not unmapped and not stale else "test map: incomplete")
+        return 1 if unmapped or stale else 0
 
     equivalent = load_equivalent()
     hand = [] if args.auto_only else load_hand()

@@ -1,0 +1,54 @@
+"""The mutation script's test map is complete: every test file is either run against mutants of
+the files it tests (``TEST_MAP``) or listed, with a reason, as not concerned (``NOT_CONCERNED``).
+
+A test written in a file that the map does not send mutants to counts for nothing in a mutation
+run (issue 14 found one: a speed-limit test in ``tests/hardening``, which problem-spec mutants
+did not reach, let its mutant survive).
+"""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+TOOLS = Path(__file__).resolve().parents[2] / "tools"
+
+
+@pytest.fixture(scope="module")
+def mutation():
+    sys.path.insert(0, str(TOOLS))
+    try:
+        spec = importlib.util.spec_from_file_location("tvaopt_mutation", TOOLS / "mutation.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # its dataclasses look their module up
+        spec.loader.exec_module(module)
+        yield module
+    finally:
+        sys.modules.pop("tvaopt_mutation", None)
+        sys.path.remove(str(TOOLS))
+
+
+def test_every_test_file_is_mapped_or_listed_as_not_concerned(mutation):
+    unmapped, stale = mutation.unmapped_tests()
+    assert unmapped == [], "add these to TEST_MAP (or NOT_CONCERNED, with the reason)"
+    assert stale == []
+    assert mutation.main(["--check-map"]) == 0
+
+
+def test_a_new_unmapped_file_and_a_stale_entry_are_reported(mutation, tmp_path, monkeypatch):
+    for name in ("tests/test_model.py", "tests/problems/test_a.py", "tests/test_new.py",
+                 "tests/cli/test_cli_explains.py"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text("")
+    monkeypatch.setattr(mutation, "ROOT", tmp_path)
+    monkeypatch.setattr(mutation, "TEST_MAP", [
+        ("src/tvaopt/model/*", ["tests/test_model.py", "tests/problems"]),
+        ("*", ["tests"])])
+    monkeypatch.setattr(mutation, "NOT_CONCERNED", {
+        "tests/cli/*": "the command line", "tests/gone/*": "no such folder",
+        "tests/problems/*": "mapped through its folder, so listing it is stale"})
+    unmapped, stale = mutation.unmapped_tests()
+    assert unmapped == ["tests/test_new.py"]
+    assert stale == ["tests/gone/*", "tests/problems/*"]
+    assert mutation.main(["--check-map"]) == 1
