@@ -3,6 +3,8 @@ every bad value is one InputError line naming the field, the value and what is a
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,8 @@ import tvaopt
 from helpers import NOMINAL, one_line
 from tvaopt.errors import InputError
 from tvaopt.problems import list_problems, load_problem
+from tvaopt.studies.loading import load_configs
+from tvaopt.studies.runner import run
 
 
 @pytest.mark.parametrize("speed", [np.int64(800), np.int32(800), np.float32(800.0),
@@ -178,3 +182,20 @@ def test_configs_are_read_as_utf8(tmp_path, capsys):
         assert main(["validate", str(path)]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and part in err and str(path) in err, err
+
+
+
+def test_study_paths_take_one_path_or_a_list_and_refuse_anything_else(tmp_path):
+    folder = Path(__file__).resolve().parents[2] / "configs" / "paper"
+    names = [c.name for c in load_configs([folder])]
+    assert len(names) == 13
+    assert [c.name for c in load_configs(str(folder))] == names  # one path, not its letters
+    assert [c.name for c in load_configs(folder)] == names
+    one = str(folder / "gsa_dmf.toml")
+    assert [c.name for c in load_configs(one)] == [c.name for c in load_configs([one])]
+    for bad, shown in ((3, "paths = 3"), ([str(folder), 3], "paths = ['"),
+                       (b"x", "paths = b'x'")):
+        with pytest.raises(InputError) as exc:
+            run(bad, tmp_path / "out")
+        one_line(exc, shown, "a config file or folder (str or Path), or a list of them")
+    assert not (tmp_path / "out").exists()  # refused before anything is written

@@ -23,6 +23,7 @@ import json
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 from typing import Any
 
@@ -201,8 +202,16 @@ def check_study_name(name: Any, where: str) -> str:
     return name
 
 
-def config_files(paths: Sequence[str | Path]) -> list[Path]:
-    """Expand files and folders (every ``*.toml`` inside, sorted) into config files."""
+def config_files(paths: str | Path | Sequence[str | Path]) -> list[Path]:
+    """Expand files and folders (every ``*.toml`` inside, sorted) into config files.
+
+    ``paths`` is one path (a str or Path) or a sequence of them; a single str is one path,
+    never its characters."""
+    if isinstance(paths, str | PathLike):
+        paths = [paths]
+    if not isinstance(paths, Sequence) or not all(isinstance(q, str | PathLike) for q in paths):
+        raise InputError("paths", paths, "a config file or folder (str or Path), or a "
+                         "list of them")
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():

@@ -81,7 +81,7 @@ def _check_names(configs: Sequence[StudyConfig]) -> dict[str, StudyConfig]:
     return by_name
 
 
-def load_configs(paths: Sequence[str | Path], out: str | Path | None = None
+def load_configs(paths: str | Path | Sequence[str | Path], out: str | Path | None = None
                  ) -> list[StudyConfig]:
     """Validate every config (files and folders), check names and the references between
     studies (against the studies finished in ``out`` too, if given), and order them so that

@@ -282,15 +282,15 @@ def run_concurrently(configs: Sequence[StudyConfig], out: Path, executor: Any,
     return outcomes
 
 
-def run(paths: Sequence[str | Path], out: str | Path, *, workers: int | None = None,
+def run(paths: str | Path | Sequence[str | Path], out: str | Path, *, workers: int | None = None,
         dask: Any = None, force: bool = False, quiet: bool = False,
         report: bool = True) -> list[StudyOutcome]:
     """Validate all configs, then run the unfinished studies in dependency order.
 
     Parameters
     ----------
-    paths : sequence of str or Path
-        Config files and folders.
+    paths : str, Path or sequence of them
+        Config files and folders (one path, or several).
     out : str or Path
         Output folder.
     workers : int, optional
