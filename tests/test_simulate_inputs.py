@@ -10,17 +10,26 @@ import tvaopt
 NOMINAL = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
 
 
-@pytest.mark.parametrize("t", [
-    [[0.0, 0.1], [0.2, 0.3]],   # not 1-D
-    [0.1],                      # a single time
-    [0.0, 0.2, 0.1],            # not increasing
-    [0.0, 0.1, 0.1],            # repeated
-    [-0.1, 0.2],                # before the start
+@pytest.mark.parametrize(("t", "shown"), [
+    ([[0.0, 0.1], [0.2, 0.3]], "t = 'an array of shape (2, 2)'"),  # not 1-D
+    ([0.1], "t = [0.1]"),                                            # a single time
+    ([], "t = []"),
+    ([0.0, 0.2, 0.1], "t[2] = 0.1 is invalid"),                      # not increasing
+    ([0.0, 0.1, 0.1], "t[2] = 0.1 is invalid"),                      # repeated
+    ([-0.1, 0.2], "t[0] = -0.1"),                                    # before the start
+    ([0.0, np.nan, 0.2], "t[1] = nan"),
+    ([0.0, 0.1, np.inf], "t[2] = inf"),
+    (["0", "a"], "t = array(['0', 'a']"),                            # not numbers
 ])
 @pytest.mark.parametrize("solver", ["exact", "ivp"])
-def test_bad_output_times(t, solver):
-    with pytest.raises(tvaopt.InputError, match=r"^t = "):
+def test_bad_output_times(t, shown, solver):
+    with pytest.raises(tvaopt.InputError) as exc:
         tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, solver=solver, t=np.array(t))
+    message = str(exc.value)
+    assert message.startswith(shown) and "\n" not in message
+    assert "a 1-D increasing array of at least 2 finite times >= 0 [s]" in message
+    if "[2] = 0.1" in shown:
+        assert message.endswith("a time after t[1] = " + ("0.2" if t[1] == 0.2 else "0.1"))
 
 
 def test_good_output_times_need_not_start_at_zero():

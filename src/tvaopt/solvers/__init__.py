@@ -155,6 +155,30 @@ def evaluate(model: Drivetrain, params: Mapping[str, Any], speeds_rpm: Any,
     return values, ok
 
 
+def _output_times(t: Any) -> np.ndarray:
+    """``t`` as a float array, or an InputError naming the first thing wrong with it."""
+    allowed = "a 1-D increasing array of at least 2 finite times >= 0 [s]"
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("t", t, allowed) from None
+    if t.ndim != 1:
+        raise InputError("t", f"an array of shape {t.shape}", allowed)
+    if t.size < 2:
+        raise InputError("t", t.tolist(), allowed)
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise InputError(f"t[{bad[0]}]", float(t[bad[0]]), allowed)
+    if t[0] < 0:
+        raise InputError("t[0]", float(t[0]), allowed)
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = int(back[0]) + 1
+        raise InputError(f"t[{i}]", float(t[i]), f"{allowed}: a time after t[{i - 1}] = "
+                         f"{float(t[i - 1])!r}")
+    return t
+
+
 def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
              scenario: Scenario | None = None, solver: str = "exact",
              signals: Sequence[str] | None = None, t: np.ndarray | None = None,
@@ -190,10 +214,7 @@ def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
         raise InputError("params", "a batch", "one design for simulate()")
     if t is None:
         t = scenario.time_grid()
-    t = np.asarray(t, dtype=float)
-    if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0) or t[0] < 0 \
-            or not np.all(np.isfinite(t)):
-        raise InputError("t", "array", "a 1-D increasing array of finite times >= 0 [s]")
+    t = _output_times(t)
     names = list(model.signal_names if signals is None else signals)
     for sig in names:
         model.canonical_signal(sig)
