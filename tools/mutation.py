@@ -12,7 +12,9 @@ Two kinds of mutants:
 Each mutant is applied to a temporary copy of the repository (the work tree is never
 touched) and the tests mapped to the mutated file (``TEST_MAP``) run with ``pytest -x -q``
 against that copy. Killed = a test failed (or the run timed out); survived = all passed.
-Mutants listed in ``tools/mutants_equivalent.toml`` (with the reason) are not run.
+Mutants listed in ``tools/mutants_equivalent.toml`` (with the lines they change and the reason)
+are not run; an entry whose lines are no longer those of its id's mutant is stale: reported,
+not honoured.
 
 Usage::
 
@@ -20,12 +22,13 @@ Usage::
     python tools/mutation.py --sample 200 --seed 3 --jobs 2 --out mutation.json
     python tools/mutation.py --hand-only     # just the hand-written list
     python tools/mutation.py --list          # every mutant id, and the equivalent ones
-    python tools/mutation.py --check-map     # every test file mapped or listed as not concerned
+    python tools/mutation.py --check-map     # test files all mapped, equivalent list current
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import fnmatch
 import json
 import os
@@ -174,11 +177,53 @@ def load_hand() -> list[Case]:
             for m in data["mutant"]]
 
 
-def load_equivalent() -> dict[str, str]:
+def mutant_lines(mutant: Mutant, source: bytes) -> tuple[str, str]:
+    """The source line an operator mutant changes and the line it writes, both stripped."""
+    i = mutant.line - 1
+    return (source.decode().splitlines()[i].strip(),
+            mutant.apply(source).decode().splitlines()[i].strip())
+
+
+def _parses(source: bytes) -> bool:
+    try:
+        ast.parse(source)
+    except SyntaxError:
+        return False
+    return True
+
+
+def load_equivalent() -> tuple[dict[str, str], dict[str, str]]:
+    """The equivalent mutants that still name their mutant, and the stale entries.
+
+    Returns
+    -------
+    equivalent : dict
+        id -> reason, for entries whose ``original`` and ``mutated`` lines are those of the
+        operator mutant their id names today.
+    stale : dict
+        id -> what is wrong, for the others (the id names no mutant, or another line: an
+        edit above a listed mutant renumbers its ``#n``); they are not honoured.
+    """
     if not EQUIVALENT.is_file():
-        return {}
-    return {e["id"]: e["reason"] for e in tomllib.loads(EQUIVALENT.read_text()).get(
-        "equivalent", [])}
+        return {}, {}
+    equivalent, stale = {}, {}
+    mutants: dict[str, tuple[bytes, dict[str, Mutant]]] = {}
+    for e in tomllib.loads(EQUIVALENT.read_text()).get("equivalent", []):
+        key, path = e["id"], e["id"].split("::")[0]
+        if path not in mutants:
+            source = (ROOT / path).read_bytes() if (ROOT / path).is_file() else b""
+            mutants[path] = (source, {m.key: m for m in generate(path, source, parse=False)}
+                             if source else {})
+        source, by_key = mutants[path]
+        if key not in by_key or not _parses(by_key[key].apply(source)):
+            stale[key] = "no such mutant"
+            continue
+        lines = mutant_lines(by_key[key], source)
+        if lines != (e.get("original"), e.get("mutated")):
+            stale[key] = f"its mutant now changes {lines[0]!r} to {lines[1]!r}"
+            continue
+        equivalent[key] = e["reason"]
+    return equivalent, stale
 
 
 def auto_cases(patterns: list[str]) -> list[Case]:
@@ -294,7 +339,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="seconds per mutant (default: 5 x the baseline + 60)")
     ap.add_argument("--list", action="store_true", help="list the mutants and equivalents")
     ap.add_argument("--check-map", action="store_true",
-                    help="check that every test file is mapped or listed as not concerned")
+                    help="check that every test file is mapped or listed as not concerned, "
+                    "and that every equivalent entry names its mutant")
     ap.add_argument("--out", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
     if args.check_map:
@@ -303,10 +349,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"not in TEST_MAP nor NOT_CONCERNED: {f}")
         for key in stale:
             print(f"NOT_CONCERNED entry matches no test file or a mapped one: {key}")
-        print("test map: ok" if not unmapped and not stale else "test map: incomplete")
-        return 1 if unmapped or stale else 0
+        stale_equivalent = load_equivalent()[1]
+        for key, problem in stale_equivalent.items():
+            print(f"stale equivalent entry: {key}: {problem}")
+        bad = unmapped or stale or stale_equivalent
+        print("test map and equivalent list: " + ("incomplete" if bad else "ok"))
+        return 1 if bad else 0
 
-    equivalent = load_equivalent()
+    equivalent, stale = load_equivalent()
+    for key, problem in stale.items():
+        print(f"stale equivalent entry (not honoured, the mutant runs): {key}: {problem}")
     hand = [] if args.auto_only else load_hand()
     auto = [] if args.hand_only else auto_cases(args.paths)
     if args.sample >= 0 and not args.list:

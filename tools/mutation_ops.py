@@ -167,8 +167,12 @@ class _Collector(ast.NodeVisitor):
             self._add("swap 0/1", node.lineno, a, b, new)
 
 
-def generate(path: str, source: bytes) -> Iterator[Mutant]:
-    """Every operator mutant of one file that still parses, in source order."""
+def generate(path: str, source: bytes, parse: bool = True) -> Iterator[Mutant]:
+    """Every operator mutant of one file that still parses, in source order.
+
+    ``parse=False`` skips the parse of each mutated file (the slow part: one parse of the
+    whole file per mutant) and yields the unparsable mutants too, under the same ids (a
+    mutant's ``#n`` counts its unparsable siblings as well)."""
     c = _Collector(path, source)
     c.visit(ast.parse(source))
     seen: dict[str, int] = {}
@@ -180,8 +184,9 @@ def generate(path: str, source: bytes) -> Iterator[Mutant]:
         k = seen.get(base, 0)
         seen[base] = k + 1
         m = Mutant(f"{base}#{k}", path, line, a, b, old, new, op)
-        try:
-            ast.parse(m.apply(source))
-        except SyntaxError:
-            continue
+        if parse:
+            try:
+                ast.parse(m.apply(source))
+            except SyntaxError:
+                continue
         yield m

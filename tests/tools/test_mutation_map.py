@@ -7,6 +7,7 @@ did not reach, let its mutant survive).
 """
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -52,3 +53,42 @@ def test_a_new_unmapped_file_and_a_stale_entry_are_reported(mutation, tmp_path, 
     assert unmapped == ["tests/test_new.py"]
     assert stale == ["tests/gone/*", "tests/problems/*"]
     assert mutation.main(["--check-map"]) == 1
+
+
+def test_every_equivalent_entry_names_its_mutant_today(mutation):
+    equivalent, stale = mutation.load_equivalent()
+    assert stale == {}, "re-key these entries to their mutant's current id, or remove them"
+    assert len(equivalent) >= 40
+
+
+def test_an_entry_renumbered_by_an_edit_is_stale_and_its_mutant_runs(mutation, tmp_path,
+                                                                     monkeypatch):
+    path = "src/tvaopt/measures.py"
+    source = (mutation.ROOT / path).read_bytes()
+    mutants = list(mutation.generate(path, source))
+    first = mutants[0]
+    lines = mutation.mutant_lines(first, source)
+    other = next(m for m in mutants if mutation.mutant_lines(m, source) != lines)
+    gone = path + "::nothing::x#0"
+
+    def entry(key, original, mutated):
+        return (f"[[equivalent]]\nid = {json.dumps(key)}\noriginal = {json.dumps(original)}\n"
+                f"mutated = {json.dumps(mutated)}\nreason = \"r\"\n")
+
+    listed = tmp_path / "equivalent.toml"
+    listed.write_text("\n".join(entry(k, *lines) for k in (first.key, other.key, gone)))
+    monkeypatch.setattr(mutation, "EQUIVALENT", listed)
+    equivalent, stale = mutation.load_equivalent()
+    assert equivalent == {first.key: "r"}
+    old, new = mutation.mutant_lines(other, source)
+    assert stale == {other.key: f"its mutant now changes {old!r} to {new!r}",
+                     gone: "no such mutant"}
+    assert mutation.main(["--check-map"]) == 1
+
+
+def test_ids_without_the_parse_are_the_ids_with_it(mutation):
+    path = "src/tvaopt/solvers/_extrema.py"
+    source = (mutation.ROOT / path).read_bytes()
+    fast = {m.key: m for m in mutation.generate(path, source, parse=False)}
+    for m in mutation.generate(path, source):
+        assert (fast[m.key].start, fast[m.key].end, fast[m.key].new) == (m.start, m.end, m.new)
