@@ -12,7 +12,7 @@ from tvaopt.model.excitation import EngineOrder, EngineTorque, LoadDrive
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, exact
 from tvaopt.solvers._forcing import Outputs
-from tvaopt.solvers._moments import SERIES_RADIUS, pair_weight, phi1_of
+from tvaopt.solvers._moments import SERIES_RADIUS, _solve, pair_weight, phi1_of
 
 SPEEDS = np.linspace(600, 2000, 29)
 
@@ -47,6 +47,33 @@ def test_phi1_series_branch_matches_expm1():
         ulps = 3 if abs(xi) < SERIES_RADIUS else 12
         assert abs(phi1_of(xi, np.exp(xi)) - ref) <= ulps * 2.3e-16 * abs(ref)
     assert phi1_of(0j, 1 + 0j) == 1.0
+
+
+@pytest.mark.parametrize("bw", [1, 2, 3])
+@pytest.mark.parametrize("row", ["last", "middle"])
+def test_banded_solve_pivots_over_the_whole_band(bw, row):
+    """The harmonic solve of the moments kernel (banded, partial pivoting) against
+    np.linalg.solve, on dynamic stiffnesses whose diagonal vanishes (an inertia tuned exactly
+    to the forcing, undamped) and whose largest entry in each column lies on the band's
+    last row below the diagonal, or inside it: the pivot must come from there."""
+    rng = np.random.default_rng(bw)
+    n = 9
+    for _ in range(20):
+        Z = np.zeros((n, n), dtype=complex)
+        for i in range(n):
+            for j in range(max(0, i - bw), min(n, i + bw + 1)):
+                Z[i, j] = 1e-8 * (rng.normal() + 1j * rng.normal())
+        for c in range(n):
+            Z[c, c] = 0.0
+            r = min(n - 1, c + (bw if row == "last" else max(1, bw // 2)))
+            if r > c:
+                Z[r, c] = rng.uniform(1.0, 2.0) * np.exp(1j * rng.uniform(0, 2 * np.pi))
+        Z[n - 1, n - 1] = 1.0 + 0.5j  # nothing below the last column's diagonal
+        F = rng.normal(size=n) + 1j * rng.normal(size=n)
+        ref = np.linalg.solve(Z, F)
+        X = np.empty(n, dtype=complex)
+        _solve(Z.copy(), F.copy(), X, bw)
+        np.testing.assert_allclose(X, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
 
 
 def test_pair_weight_of_nearly_cancelling_exponents():
