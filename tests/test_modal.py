@@ -72,6 +72,32 @@ def test_overdamped_mode_does_not_hide_the_oscillating_one():
     assert res.eigenvalues[0, 1].imag > 0 and res.eigenvalues[0, 0].imag == 0
 
 
+def test_a_pair_with_a_tiny_imaginary_part_is_one_mode():
+    """A conjugate pair is one mode however small its imaginary part: with an overdamped mode
+    beside it (roots -0.02, -0.05) the pair's upper root and the slower real root are the
+    two modes; counting the pair as two real roots took it twice and missed the other."""
+    from tvaopt.solvers.modal import _select_modes
+
+    for im in (5e-10, 1e-13, 0.3):
+        for order in ([0, 1, 2, 3], [2, 3, 0, 1], [2, 0, 1, 3]):
+            lam = np.array([-0.01 + im * 1j, -0.01 - im * 1j, -0.02 + 0j, -0.05 + 0j])[order]
+            picked = set(lam[_select_modes(lam, 2)].tolist())
+            assert picked == {-0.01 + im * 1j, -0.02 + 0j}
+    lam = np.array([-0.05 + 5e-10j, -0.05 - 5e-10j, -0.01, -0.02])  # the pair the faster
+    assert set(lam[_select_modes(lam, 2)].tolist()) == {-0.01 + 0j, -0.05 + 5e-10j}
+
+
+def test_modes_of_a_network_slower_than_1_rad_s_are_the_scaled_modes():
+    """Time scaled by 1e4 (inertias x 1e8): every rate / 1e4, the frequencies / 1e4, the
+    damping ratios the same; below 1 rad/s no absolute threshold may change the modes."""
+    d = {"k1": 8824.0, "c1": 60.0, "Jp": 1.17, "Js": 0.44, "kv": 1e5, "cv": 0.1}
+    slow = {**d, "c1": 60.0 * 1e4, "cv": 0.1 * 1e4, "Jp": 1.17 * 1e8, "Js": 0.44 * 1e8}
+    fast, scaled = modal_analysis(dmf(), d), modal_analysis(dmf(), slow)
+    assert np.max(np.abs(scaled.eigenvalues)) < 1.0
+    np.testing.assert_allclose(scaled.eigenvalues * 1e4, fast.eigenvalues, rtol=1e-9)
+    np.testing.assert_allclose(scaled.damping_ratio, fast.damping_ratio, rtol=1e-9)
+
+
 def test_modal_rejects_unknown_parameters():
     import pytest
 

@@ -61,12 +61,16 @@ class ModalResult:
 
 def _select_modes(lam: np.ndarray, n: int) -> np.ndarray:
     """Indices of one eigenvalue per mode: each underdamped mode by its upper half-plane root,
-    each overdamped mode (two real roots) by the slower root, slowest modes first."""
-    scale = max(float(np.max(np.abs(lam))), 1.0)
-    upper = np.flatnonzero(lam.imag > 1e-9 * scale)
-    real = np.flatnonzero(np.abs(lam.imag) <= 1e-9 * scale)
+    and as many of the slowest real roots as there are overdamped modes.
+
+    The eigenvalues of a real state matrix come from LAPACK as exact conjugate pairs or with
+    an imaginary part of exactly 0, so a pair is one mode however small its imaginary part
+    (a mode at critical damping, split by rounding, is one mode with a damping ratio of 1 to
+    rounding), never two real roots that could both be taken for two modes."""
+    upper = np.flatnonzero(lam.imag > 0)
+    real = np.flatnonzero(lam.imag == 0)
     n_real_modes = n - upper.size
-    real = real[np.argsort(np.abs(lam[real]))][:n_real_modes]
+    real = real[np.argsort(np.abs(lam[real]), kind="stable")][:n_real_modes]
     return np.concatenate([upper, real])
 
 
