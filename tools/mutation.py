@@ -28,7 +28,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import ast
 import fnmatch
 import json
 import os
@@ -46,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mutation_ops import Mutant, generate
+from mutation_ops import Mutant, generate, parses
 
 ROOT = Path(__file__).resolve().parents[1]
 HAND = ROOT / "tools" / "mutants_hand.toml"
@@ -184,14 +183,6 @@ def mutant_lines(mutant: Mutant, source: bytes) -> tuple[str, str]:
             mutant.apply(source).decode().splitlines()[i].strip())
 
 
-def _parses(source: bytes) -> bool:
-    try:
-        ast.parse(source)
-    except SyntaxError:
-        return False
-    return True
-
-
 def load_equivalent() -> tuple[dict[str, str], dict[str, str]]:
     """The equivalent mutants that still name their mutant, and the stale entries.
 
@@ -215,7 +206,7 @@ def load_equivalent() -> tuple[dict[str, str], dict[str, str]]:
             mutants[path] = (source, {m.key: m for m in generate(path, source, parse=False)}
                              if source else {})
         source, by_key = mutants[path]
-        if key not in by_key or not _parses(by_key[key].apply(source)):
+        if key not in by_key or not parses(by_key[key].apply(source)):
             stale[key] = "no such mutant"
             continue
         lines = mutant_lines(by_key[key], source)

@@ -167,6 +167,15 @@ class _Collector(ast.NodeVisitor):
             self._add("swap 0/1", node.lineno, a, b, new)
 
 
+def parses(source: bytes) -> bool:
+    """Whether ``source`` is valid Python."""
+    try:
+        ast.parse(source)
+    except SyntaxError:
+        return False
+    return True
+
+
 def generate(path: str, source: bytes, parse: bool = True) -> Iterator[Mutant]:
     """Every operator mutant of one file that still parses, in source order.
 
@@ -184,9 +193,6 @@ def generate(path: str, source: bytes, parse: bool = True) -> Iterator[Mutant]:
         k = seen.get(base, 0)
         seen[base] = k + 1
         m = Mutant(f"{base}#{k}", path, line, a, b, old, new, op)
-        if parse:
-            try:
-                ast.parse(m.apply(source))
-            except SyntaxError:
-                continue
+        if parse and not parses(m.apply(source)):
+            continue
         yield m
