@@ -2,6 +2,7 @@
 compile time, and the whole paper run. Usage::
 
     python benchmarks/bench_kernels.py [--designs 100] [--ivp-cases 12] [--no-paper]
+        [--paper-runs 3]
 
 The std kernels run once on one thread and once on all of numba's threads (rows over the
 threads; LAPACK's eigen-decompositions split over as many Python threads); the rest uses
@@ -9,6 +10,10 @@ all threads. Times are the minimum of ``--repeats`` calls (std; 5 for std+ptp af
 before; wall clock, one process); the machine is shared, so they are upper bounds. "before"
 of std+ptp is the NumPy path of the exact solver before issue 16 (``ExpSum.window_moments``
 and the 32-candidate search of ``_reference_extrema.py``); "after" is ``evaluate`` as it is.
+The paper run (``tvaopt run configs/paper``, its own process, 2 workers) is timed
+``--paper-runs`` times in a row: the first after an install also fills the caches (numba's
+kernels not met above, matplotlib's fonts), and a host of this machine kind runs one and
+the same work from day to day, even from minute to minute, up to about 1.4x slower.
 """
 
 from __future__ import annotations
@@ -123,6 +128,9 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=25)
     ap.add_argument("--seed", type=int, default=2024)
     ap.add_argument("--no-paper", action="store_true")
+    ap.add_argument("--paper-runs", type=int, default=3,
+                    help="runs of the paper, one after another (the first in a new install "
+                         "also fills the numba and matplotlib caches)")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     B, S = args.designs, SPEEDS.size
@@ -177,9 +185,10 @@ def main() -> None:
           f"{warm:.1f} s with the cache filled (import included)")
     if not args.no_paper:
         load = os.getloadavg()[0]
-        t = paper_run()
-        print(f"tvaopt run configs/paper: {t:.1f} s wall (load average {load:.2f} before, "
-              f"{os.getloadavg()[0]:.2f} after, {time.strftime('%H:%M:%S')})")
+        runs = [paper_run() for _ in range(max(1, args.paper_runs))]
+        print(f"tvaopt run configs/paper: {', '.join(f'{t:.1f}' for t in runs)} s wall, "
+              f"median {np.median(runs):.1f} s ({len(runs)} runs in a row; load average "
+              f"{load:.2f} before, {os.getloadavg()[0]:.2f} after, {time.strftime('%H:%M:%S')})")
 
 
 if __name__ == "__main__":
