@@ -23,6 +23,7 @@ Usage::
     python tools/mutation.py --hand-only     # just the hand-written list
     python tools/mutation.py --list          # every mutant id, and the equivalent ones
     python tools/mutation.py --check-map     # test files all mapped, equivalent list current
+    python tools/mutation.py --stub ID       # an entry for the equivalent list, but its reason
 """
 
 from __future__ import annotations
@@ -193,7 +194,8 @@ def load_equivalent() -> tuple[dict[str, str], dict[str, str]]:
         operator mutant their id names today.
     stale : dict
         id -> what is wrong, for the others (the id names no mutant, or another line: an
-        edit above a listed mutant renumbers its ``#n``); they are not honoured.
+        edit above a listed mutant renumbers its ``#n``; or the reason is empty, as
+        ``--stub`` leaves it); they are not honoured.
     """
     if not EQUIVALENT.is_file():
         return {}, {}
@@ -213,8 +215,36 @@ def load_equivalent() -> tuple[dict[str, str], dict[str, str]]:
         if lines != (e.get("original"), e.get("mutated")):
             stale[key] = f"its mutant now changes {lines[0]!r} to {lines[1]!r}"
             continue
+        if not str(e.get("reason", "")).strip():
+            stale[key] = "no reason given"
+            continue
         equivalent[key] = e["reason"]
     return equivalent, stale
+
+
+def stub(keys: list[str]) -> str:
+    """Entries for :data:`EQUIVALENT`, ready but for their reason, of the operator mutants
+    ``keys`` (ids as ``--list`` prints them): the id and the two lines its mutant changes
+    today, which :func:`load_equivalent` checks.
+
+    Raises
+    ------
+    SystemExit
+        When an id names no operator mutant (the message names it).
+    """
+    out = []
+    for key in keys:
+        path = key.split("::")[0]
+        source = (ROOT / path).read_bytes() if (ROOT / path).is_file() else b""
+        found = [m for m in generate(path, source, parse=False) if m.key == key]
+        if not found:
+            raise SystemExit(f"--stub: {key!r} names no operator mutant (ids as --list "
+                             "prints them)")
+        original, mutated = mutant_lines(found[0], source)
+        out.append(f"[[equivalent]]\nid = {json.dumps(key)}\noriginal = {json.dumps(original)}"
+                   f"\nmutated = {json.dumps(mutated)}\nreason = \"\"  # why no result can "
+                   "change\n")
+    return "\n".join(out)
 
 
 def auto_cases(patterns: list[str]) -> list[Case]:
@@ -333,7 +363,13 @@ def main(argv: list[str] | None = None) -> int:
                     help="check that every test file is mapped or listed as not concerned, "
                     "and that every equivalent entry names its mutant")
     ap.add_argument("--out", type=Path, help="write the results as JSON here")
+    ap.add_argument("--stub", nargs="+", metavar="ID",
+                    help="print entries for the equivalent list of these mutants, with "
+                    "their lines (the reason left to write), and stop")
     args = ap.parse_args(argv)
+    if args.stub:
+        print(stub(args.stub))
+        return 0
     if args.check_map:
         unmapped, stale = unmapped_tests()
         for f in unmapped:

@@ -92,3 +92,23 @@ def test_ids_without_the_parse_are_the_ids_with_it(mutation):
     fast = {m.key: m for m in mutation.generate(path, source, parse=False)}
     for m in mutation.generate(path, source):
         assert (fast[m.key].start, fast[m.key].end, fast[m.key].new) == (m.start, m.end, m.new)
+
+
+def test_a_stub_is_honoured_once_its_reason_is_written(mutation, tmp_path, monkeypatch,
+                                                        capsys):
+    path = "src/tvaopt/measures.py"
+    source = (mutation.ROOT / path).read_bytes()
+    m = list(mutation.generate(path, source))[3]
+    assert mutation.main(["--stub", m.key]) == 0
+    text = capsys.readouterr().out
+    original, mutated = mutation.mutant_lines(m, source)
+    assert f"original = {json.dumps(original)}" in text
+    assert f"mutated = {json.dumps(mutated)}" in text
+    listed = tmp_path / "equivalent.toml"
+    listed.write_text(text)
+    monkeypatch.setattr(mutation, "EQUIVALENT", listed)
+    assert mutation.load_equivalent() == ({}, {m.key: "no reason given"})
+    listed.write_text(text.replace('reason = ""', 'reason = "cannot change a result"'))
+    assert mutation.load_equivalent() == ({m.key: "cannot change a result"}, {})
+    with pytest.raises(SystemExit, match="names no operator mutant"):
+        mutation.main(["--stub", path + "::nothing::x#0"])
