@@ -371,6 +371,40 @@ def test_a_window_starting_on_a_falling_slope_has_its_maximum_at_its_start():
     assert worst < 1e-8
 
 
+def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined():
+    """The same resonator, its window starting a little before a peak (1e-4 to 3e-2 periods)
+    and ending 0.3 periods later: the window's maximum is that peak, which can lie inside
+    the first sample interval with the first sample above the second (the peak nearer the
+    start), so only the refinement of the window's first sample finds it. max and ptp must
+    equal the exact solver's to the integration's accuracy, and max is at least the
+    signal's value at the peak."""
+    model = tvaopt.model.from_dict({
+        "name": "resonator", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
+        "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
+    rpm = 100.0 / 3.0 * 60 / (2 * np.pi)
+    period = 2 * np.pi / 100.0
+
+    def scenario(t_start: float) -> tvaopt.Scenario:
+        return tvaopt.Scenario.from_dict({"engine": {"mean": 0.0, "orders": [
+            {"order": 3.0, "amplitude": 100.0}]}, "t_start": t_start,
+            "t_end": t_start + 0.3 * period})
+
+    t = np.linspace(0.1, 0.1 + period, 200_001)
+    tg = simulate(model, {}, rpm, scenario=scenario(0.1), t=t)["Tg"]
+    i = int(np.argmax(tg))
+    worst = 0.0
+    for delta in period * np.logspace(-4, -1.5, 8):
+        sc = scenario(float(t[i] - delta))
+        c, _ = evaluate(model, {}, [rpm], ["max_Tg", "ptp_Tg"], scenario=sc,
+                        solver="compiled", rtol=1e-9, atol=1e-12)
+        ex, _ = evaluate(model, {}, [rpm], ["max_Tg", "ptp_Tg"], scenario=sc)
+        assert ex["max_Tg"][0, 0] >= tg[i]
+        for m in ("max_Tg", "ptp_Tg"):
+            worst = max(worst, abs(c[m][0, 0] / ex[m][0, 0] - 1))
+    # measured 9.3e-10; without the first sample's refinement: 2.7e-5
+    assert worst < 1e-8
+
+
 def test_engine_orders_with_phases_agree_with_the_exact_solver():
     """Two engine orders with non-zero phases (the phase enters the compiled right-hand
     side's own torque formula) and a window starting after t = 0."""

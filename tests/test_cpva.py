@@ -252,3 +252,17 @@ def test_pendulum_behind_a_gear_stage_turns_at_its_hosts_speed(solver, options):
     s = model.assemble({}, np.array([2 * np.pi * 1300.0 / 60]))
     m, r, n = 4 * 0.5, 0.02, 3.0
     assert s.K[0, 2, 2] == pytest.approx(m * (r * n * w_h) ** 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("solver", ["exact", "ivp"])
+def test_simulated_absolute_motion_of_a_geared_host_and_its_pendulum(solver):
+    """``simulate``'s absolute angles and rates: each inertia turns at its own steady speed
+    (the engine's omega, the host's omega / 2.5 behind the gear stage) plus its oscillation,
+    and a pendulum's angle is relative to its host, so it adds no steady rotation."""
+    r = tvaopt.simulate(geared_host_with_pendulum(), {}, 1300.0, solver=solver)
+    w = 2 * np.pi * 1300.0 / 60
+    assert r.inertia_names == ["e", "h", "p"]
+    steady = np.array([w, w / 2.5, 0.0])  # [rad/s], written out from the network above
+    np.testing.assert_allclose(r.rates - r.v, np.repeat(steady[:, None], r.t.size, 1),
+                               rtol=1e-15)
+    np.testing.assert_allclose(r.angles - r.x, steady[:, None] * r.t, rtol=1e-15, atol=0)
