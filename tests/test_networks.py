@@ -343,6 +343,28 @@ def test_road_load_on_the_first_listed_inertia(solver):
         np.testing.assert_allclose(iv[m], ex[m], rtol=1e-6, err_msg=m)
 
 
+@pytest.mark.parametrize("solver", ["compiled", "ivp"])
+def test_road_load_through_the_nonlinear_equations(solver):
+    """The same network with its spring made a two-stage one whose second stage starts at
+    10 rad, a twist never reached here: the integrators take their nonlinear right-hand
+    sides (element by element, road load included), whose response must be the linear
+    network's, by the exact solver."""
+    linear = {"name": "road_first", "engine": "e",
+              "inertias": [{"name": "v", "J": 40.0}, {"name": "e", "J": 1.5}],
+              "couplings": [{"name": "T", "between": ["e", "v"], "k": 2.0e4, "c": 5.0}],
+              "road_load": {"on": "v", "c": 30.0, "name": "T_road"}}
+    staged = {**linear, "couplings": [{**linear["couplings"][0], "kind": "two_stage",
+                                      "k2": 4.0e4, "theta1": 10.0}]}
+    ms = ["mean_T", "std_T", "ptp_T", "std_vel_v", "max_twist_T"]
+    ex, _ = tvaopt.evaluate(tvaopt.model.from_dict(linear), {}, [900.0, 1600.0], ms)
+    opts = {"rtol": 1e-10, "atol": 1e-12} if solver == "compiled" else TIGHT
+    nl, _ = tvaopt.evaluate(tvaopt.model.from_dict(staged), {}, [900.0, 1600.0], ms,
+                            solver=solver, **opts)
+    assert ex["max_twist_T"].max() < 0.1  # far below the second stage
+    for m in ms:
+        np.testing.assert_allclose(nl[m], ex[m], rtol=1e-6, err_msg=m)
+
+
 def test_describe_lists_each_coupling_element_under_its_coupling():
     """``tvaopt show``'s description of a nonlinear coupling: the coupling's line, then one
     indented line per element with its parameters, roles and units."""

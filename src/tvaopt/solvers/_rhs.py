@@ -212,5 +212,5 @@ class NetworkRHS:
 def network_signals(rhs: Any, t: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Signals (K, N) of a right-hand side at times ``t`` (N,) from states ``z`` (ns, N)."""
     if not isinstance(rhs, NetworkRHS):  # the linear fast path takes arrays
-        return rhs(t, z)[1]
+        return rhs.signals(t, z)
     return np.stack([rhs(float(ti), zi)[1] for ti, zi in zip(t, z.T, strict=True)], 1)

@@ -51,51 +51,47 @@ class _LinearRHS:
         n = system.dof
         self.n, self.omega, self.scenario = n, omega, scenario
         Minv = np.linalg.inv(system.M[b])
-        self.A = np.zeros((2 * n, 2 * n))
-        self.A[:n, n:] = np.eye(n)
-        self.A[n:, :n] = -Minv @ system.K[b]
-        self.A[n:, n:] = -Minv @ system.C[b]
         Tm = scenario.engine.mean
-        self.f_drive = (Minv @ system.drive_k[b], Minv @ system.drive_c[b])
-        self.f_engine = Minv @ system.engine
-        self.f_const = Minv @ (system.mean_force[b] - system.engine) * Tm
         self.out = (system.out_x[b, rows], system.out_v[b, rows], system.out_dk[b, rows],
                     system.out_dc[b, rows], system.out_e[b, rows], system.out_m[b, rows] * Tm)
         self.z0 = np.concatenate([x_static, np.zeros(n)])
         self.n_states = 0
         # One matrix for a scalar time (every integrator step): [dz; sig] = W [z; u; 1],
-        # u = (drive angle, drive rate, engine torque) [rad, rad/s, N m]
+        # u = (drive angle, drive rate, engine torque) [rad, rad/s, N m]; dz = (v, M^-1 (-K x
+        # - C v + drive_k dphi + drive_c drate + engine Te + (mean_force - engine) Tm)) (Eq. 2)
         K = len(rows)
         self.W = np.zeros((2 * n + K, 2 * n + 4))
-        self.W[:2 * n, :2 * n] = self.A
-        self.W[n:2 * n, 2 * n:] = np.column_stack([*self.f_drive, self.f_engine, self.f_const])
+        self.W[:n, n:2 * n] = np.eye(n)
+        self.W[n:2 * n, :n] = -Minv @ system.K[b]
+        self.W[n:2 * n, n:2 * n] = -Minv @ system.C[b]
+        self.W[n:2 * n, 2 * n:] = np.column_stack([
+            Minv @ system.drive_k[b], Minv @ system.drive_c[b], Minv @ system.engine,
+            Minv @ (system.mean_force[b] - system.engine) * Tm])
         ox, ov, odk, odc, oe, om = self.out
         self.W[2 * n:, :2 * n] = np.hstack([ox, ov])
         self.W[2 * n:, 2 * n:] = np.column_stack([odk, odc, oe, om])
         self.u = np.ones(2 * n + 4)
 
-    def __call__(self, t: Any, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """State derivative and the requested signals at ``t`` (scalar or array)."""
+    def __call__(self, t: float, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """State derivative (2n,) and the requested signals (K,) at one time ``t`` [s]
+        (the integrator's call)."""
         n = self.n
-        if np.ndim(t) == 0:
-            u = self.u
-            u[:2 * n] = z[:2 * n]
-            t = float(t)
-            u[2 * n:2 * n + 2] = self.scenario.drive.oscillation_at(t, self.omega)
-            u[2 * n + 2] = self.scenario.engine.torque_at(t, self.omega)
-            out = self.W @ u
-            return out[:2 * n], out[2 * n:]
+        u = self.u
+        u[:2 * n] = z[:2 * n]
+        t = float(t)
+        u[2 * n:2 * n + 2] = self.scenario.drive.oscillation_at(t, self.omega)
+        u[2 * n + 2] = self.scenario.engine.torque_at(t, self.omega)
+        out = self.W @ u
+        return out[:2 * n], out[2 * n:]
+
+    def signals(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """The requested signals (K, N) at times ``t`` (N,) [s] from states ``z`` (2n, N)."""
+        n = self.n
         dphi, drate = self.scenario.drive.oscillation(t, self.omega)
         Te = self.scenario.engine.torque(t, self.omega)
-        dz = self.A @ z[:2 * n]
-        force = (np.multiply.outer(self.f_drive[0], dphi) + np.multiply.outer(self.f_drive[1],
-                 drate) + np.multiply.outer(self.f_engine, Te))
-        dz[n:] += force + self.f_const[:, None]
         ox, ov, odk, odc, oe, om = self.out
-        sig = (ox @ z[:n] + ov @ z[n:2 * n] + np.multiply.outer(odk, dphi)
-               + np.multiply.outer(odc, drate) + np.multiply.outer(oe, Te)
-               + om[:, None])
-        return dz, sig
+        return (ox @ z[:n] + ov @ z[n:2 * n] + np.multiply.outer(odk, dphi)
+                + np.multiply.outer(odc, drate) + np.multiply.outer(oe, Te) + om[:, None])
 
 
 class _Linear:
