@@ -304,17 +304,24 @@ def test_element_states_are_held_to_the_tighter_tolerance():
         assert abs(got[m][0, 0] / ref[m][0, 0] - 1) < 5e-8, m
 
 
+RESONATOR_RPM = 100.0 / 3.0 * 60 / (2 * np.pi)  # order 3 at its natural frequency, 100 rad/s
+RESONATOR_PERIOD = 2 * np.pi / 100.0  # [s]
+
+
+def resonator() -> Drivetrain:
+    """A lightly damped inertia on a spring to the drive (natural frequency 100 rad/s)."""
+    return tvaopt.model.from_dict({
+        "name": "resonator", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
+        "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
+
+
 def test_a_peak_in_the_windows_last_sample_interval_is_refined():
     """A lightly damped inertia forced at its natural frequency: the oscillation grows, so
     the largest peak of a window is its last one. With the window ending a little after that
     peak (at distances from 1e-4 to 3e-2 periods: some inside the last sample interval, on
     its later half, which only the window's end-refinement searches), max and ptp must
     equal the exact solver's to the integration's accuracy."""
-    model = tvaopt.model.from_dict({
-        "name": "resonator", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
-        "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
-    rpm = 100.0 / 3.0 * 60 / (2 * np.pi)  # order 3 at the natural frequency, 100 rad/s
-    period = 2 * np.pi / 100.0
+    model, rpm, period = resonator(), RESONATOR_RPM, RESONATOR_PERIOD
 
     def scenario(t_end: float) -> tvaopt.Scenario:
         return tvaopt.Scenario.from_dict({"engine": {"mean": 0.0, "orders": [
@@ -343,11 +350,7 @@ def test_a_window_starting_on_a_falling_slope_has_its_maximum_at_its_start():
     and ending 0.3 periods later, before the trough: the signal falls all the way, so the
     window's maximum is its first point, which the compiled sampler must take as a sample
     (max and ptp equal to the exact solver's, and max to the signal at the window's start)."""
-    model = tvaopt.model.from_dict({
-        "name": "resonator", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
-        "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
-    rpm = 100.0 / 3.0 * 60 / (2 * np.pi)
-    period = 2 * np.pi / 100.0
+    model, rpm, period = resonator(), RESONATOR_RPM, RESONATOR_PERIOD
 
     def scenario(t_start: float) -> tvaopt.Scenario:
         return tvaopt.Scenario.from_dict({"engine": {"mean": 0.0, "orders": [
@@ -378,11 +381,7 @@ def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined():
     start), so only the refinement of the window's first sample finds it. max and ptp must
     equal the exact solver's to the integration's accuracy, and max is at least the
     signal's value at the peak."""
-    model = tvaopt.model.from_dict({
-        "name": "resonator", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
-        "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
-    rpm = 100.0 / 3.0 * 60 / (2 * np.pi)
-    period = 2 * np.pi / 100.0
+    model, rpm, period = resonator(), RESONATOR_RPM, RESONATOR_PERIOD
 
     def scenario(t_start: float) -> tvaopt.Scenario:
         return tvaopt.Scenario.from_dict({"engine": {"mean": 0.0, "orders": [
