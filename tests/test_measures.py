@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from helpers import NOMINAL, TABLE1_BOUNDS, random_designs
+from tvaopt.errors import InputError
 from tvaopt.measures import measure_names, parse_measure, speed_integral
 from tvaopt.model import dmf, dmf_tmd
 from tvaopt.scenario import Scenario
@@ -74,6 +75,17 @@ def test_speed_integral_rules():
     assert speed_integral(vals**2, speeds, "simpson") == pytest.approx(
         np.polyval(np.polyint([4, 4, 1]), 2000) - np.polyval(np.polyint([4, 4, 1]), 600),
         rel=1e-12)
+
+
+@pytest.mark.parametrize("speeds", [[600.0, 600.0, 800.0], [600.0, 800.0, 700.0], [800.0],
+                                    [[600.0, 800.0]]])
+def test_speed_integral_needs_strictly_increasing_speeds(speeds):
+    """A repeated speed is a zero-width panel (the rules would integrate a duplicate as if
+    it were data), a decreasing one a negative width: both are input errors, as is a lone
+    speed or a 2-D grid."""
+    values = np.ones(np.shape(speeds)[-1])
+    with pytest.raises(InputError, match=r"speeds = .*at least 2 strictly increasing"):
+        speed_integral(values, speeds)
 
 
 def test_measure_names():

@@ -159,6 +159,17 @@ def test_bad_robust_input(robust, match):
         tvaopt.load_problem("dmf", speed=800, robust=robust)
 
 
+def test_a_relative_scatter_of_exactly_50_percent_is_allowed():
+    """The documented range of ``rel`` is (0, 0.5]: its upper end is taken (a uniform
+    scatter keeps every node's sign there), anything above is an error."""
+    scatter = {"k1": {"dist": "uniform", "rel": 0.5}}
+    p = tvaopt.load_problem("dmf", speed=800, robust={"scatter": scatter})
+    assert p.spec.robust.scatter[0].rel == 0.5
+    with pytest.raises(InputError, match=r"robust.scatter.k1.rel = 0.5000001.*\(0, 0.5\]"):
+        tvaopt.load_problem("dmf", speed=800, robust={"scatter": {
+            "k1": {"dist": "uniform", "rel": 0.5000001}}})
+
+
 def test_constraint_statistic_needs_a_robust_problem():
     with pytest.raises(InputError, match=r"statistic = 'q95'.*robust problem"):
         tvaopt.load_problem("dmf", speed=800, constraints=[
