@@ -187,8 +187,9 @@ def main() -> None:
         load = os.getloadavg()[0]
         runs = [paper_run() for _ in range(max(1, args.paper_runs))]
         print(f"tvaopt run configs/paper: {', '.join(f'{t:.1f}' for t in runs)} s wall, "
-              f"median {np.median(runs):.1f} s ({len(runs)} runs in a row; load average "
-              f"{load:.2f} before, {os.getloadavg()[0]:.2f} after, {time.strftime('%H:%M:%S')})")
+              f"best {min(runs):.1f} s, median {np.median(runs):.1f} s ({len(runs)} runs in a "
+              f"row; load average {load:.2f} before, {os.getloadavg()[0]:.2f} after, "
+              f"{time.strftime('%H:%M:%S')})")
 
 
 if __name__ == "__main__":
