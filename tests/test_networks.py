@@ -365,6 +365,36 @@ def test_road_load_through_the_nonlinear_equations(solver):
         np.testing.assert_allclose(nl[m], ex[m], rtol=1e-6, err_msg=m)
 
 
+@pytest.mark.parametrize(("solver", "kind"), [
+    ("exact", "linear"), ("compiled", "linear"), ("ivp", "linear"),
+    ("compiled", "two_stage"), ("ivp", "two_stage")])  # exact: linear networks only
+def test_static_angles_on_a_road_load_are_the_minimum_norm_ones(solver, kind):
+    """With a road load the static equilibrium is a family x + phi s (s the speed factors:
+    a rigid rotation twists nothing); every solver starts from its minimum-norm member, so
+    ``simulate`` reports the same absolute angles whatever the solver. Written out for an
+    engine e geared (ratio n = omega_e/omega_v = 3) to a vehicle v: the engine's balance
+    T_m = T/n gives the static torque T = n T_m and twist theta = x_e/n - x_v = n T_m/k;
+    with s = (1, 1/n) and s^T x = 0, x_e = theta n/(1 + n^2) and x_v = -n x_e. (The
+    two-stage spring's second stage starts at 10 rad, far away: the same statics through
+    the integrators' nonlinear equations.)"""
+    n, k, Tm = 3.0, 2.0e4, 300.0
+    coupling = {"name": "T", "between": ["e", "v"], "k": k, "c": 5.0, "ratio": n}
+    if kind == "two_stage":
+        coupling = {**coupling, "kind": "two_stage", "k2": 4.0e4, "theta1": 10.0}
+    net = {"name": "geared_road", "engine": "e",
+           "inertias": [{"name": "e", "J": 1.5}, {"name": "v", "J": 40.0}],
+           "couplings": [coupling], "road_load": {"on": "v", "c": 30.0}}
+    model = tvaopt.model.from_dict(net)
+    assert tvaopt.Scenario().engine.mean == Tm
+    theta = n * Tm / k
+    x_e = theta * n / (1.0 + n**2)
+    opts = {} if solver == "exact" else (
+        {"rtol": 1e-10, "atol": 1e-12} if solver == "compiled" else TIGHT)
+    r = tvaopt.simulate(model, {}, 1200.0, solver=solver, t=np.array([0.0, 0.01]), **opts)
+    assert r.inertia_names == ["e", "v"]
+    np.testing.assert_allclose(r.x[:, 0], [x_e, -n * x_e], rtol=1e-9)
+
+
 def test_describe_lists_each_coupling_element_under_its_coupling():
     """``tvaopt show``'s description of a nonlinear coupling: the coupling's line, then one
     indented line per element with its parameters, roles and units."""

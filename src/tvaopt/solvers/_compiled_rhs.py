@@ -335,7 +335,13 @@ def _solve(a, y):
 def static_state(x, omega, iv, fv, sc, w):
     """Static equilibrium under the mean engine torque: damped Newton on the coupling
     torques with every element unstressed. Writes the inertia angles into ``x[:n_inertia]``
-    [rad]; returns :data:`STATIC_OK` or :data:`STATIC_FAILED`."""
+    [rad]; returns :data:`STATIC_OK` or :data:`STATIC_FAILED`.
+
+    With a road load the equilibrium is a family :math:`\\mathbf x + \\phi\\mathbf s`
+    (:math:`\\mathbf s` the speed factors: a rigid rotation twists no coupling); the one
+    returned is the minimum-norm one, :math:`\\mathbf s^T\\mathbf x = 0`, as the ``exact``
+    and ``ivp`` solvers' static states are (so the three report the same absolute angles).
+    """
     ni = iv[NI]
     r, rt, trial = np.empty(ni), np.empty(ni), np.zeros(x.size)
     x[:ni] = 0.0
@@ -343,6 +349,8 @@ def static_state(x, omega, iv, fv, sc, w):
     norm = _static_residual(x, omega, iv, fv, sc, w, r)
     for _ in range(80):
         if norm <= tol:
+            if iv[ROAD_ON] >= 0:
+                _drop_rigid_rotation(x, iv, fv)
             return STATIC_OK
         step = _solve(_tangent(x, omega, iv, fv, w), -r)
         alpha = 1.0
@@ -358,4 +366,23 @@ def static_state(x, omega, iv, fv, sc, w):
         x[:ni] = trial[:ni]
         r[:] = rt
         norm = n_trial
-    return STATIC_OK if norm <= tol else STATIC_FAILED
+    if norm > tol:
+        return STATIC_FAILED
+    if iv[ROAD_ON] >= 0:
+        _drop_rigid_rotation(x, iv, fv)
+    return STATIC_OK
+
+
+@njit(cache=False, error_model="numpy", _nrt=False)
+def _drop_rigid_rotation(x, iv, fv):
+    """Remove from the inertia angles ``x[:n_inertia]`` [rad] their component along the
+    speed factors :math:`\\mathbf s`: :math:`\\mathbf x \\leftarrow \\mathbf x -
+    (\\mathbf s^T\\mathbf x / \\mathbf s^T\\mathbf s)\\,\\mathbf s`, a rigid rotation, which
+    changes no twist."""
+    ni, fs = iv[NI], iv[F_S]
+    sx, ss = 0.0, 0.0
+    for i in range(ni):
+        sx += fv[fs + i] * x[i]
+        ss += fv[fs + i] * fv[fs + i]
+    for i in range(ni):
+        x[i] -= sx / ss * fv[fs + i]
