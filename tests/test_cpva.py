@@ -174,6 +174,22 @@ def test_bad_pendulums(change, match):
         from_dict(net)
 
 
+@pytest.mark.parametrize("order", [1e-3, 0.5, 1.0, 20.0])
+def test_pendulum_orders_anywhere_in_the_range_are_taken(order):
+    """A tuning order anywhere in (0, 20], its ends and orders at or below 1 included (a
+    pendulum tuned below the firing order is unusual, not wrong), is taken as given: the
+    linearised network's pendulum stiffness is m (r n Omega)^2 for n = order (one pendulum,
+    host at the engine speed)."""
+    pend = {"name": "p", "on": "h", "mass": 0.5, "order": order, "r": 0.02, "c": 0.0}
+    net = {"name": "host", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
+           "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1e4, "c": 1.0}],
+           "pendulums": [pend]}
+    model = from_dict(net)
+    omega = 2 * np.pi * 1200.0 / 60
+    s = model.assemble(model.resolve({}), np.array([omega]))
+    assert s.K[0, 1, 1] == pytest.approx(0.5 * (0.02 * order * omega) ** 2, rel=1e-12)
+
+
 def test_rotating_inertia_by_hand():
     """Jp + Js + the pendulums' mass at their vertex radius R0 = r (1 + n^2)."""
     p = tvaopt.load_problem("dmf_cpva", speed=1000)
