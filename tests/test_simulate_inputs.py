@@ -42,3 +42,19 @@ def test_mean_rotation_is_the_engine_speed_without_gears():
     omega = 2 * np.pi * 600 / 60
     np.testing.assert_array_equal(r.mean_speeds, [omega, omega])
     np.testing.assert_allclose(r.angles, omega * r.t + r.x, rtol=1e-15)
+
+
+@pytest.mark.parametrize("solver", ["exact", "steady", "compiled", "ivp"])
+def test_no_signals_gives_the_states_alone(solver):
+    """``signals=[]`` asks for the states only: every solver returns them, equal to those of
+    a call with signals, and no signal (the closed-form solvers used to fail on an empty
+    output matrix)."""
+    t = np.linspace(0.0, 0.1, 11)
+    opts = {"rtol": 1e-10, "atol": 1e-12} if solver in ("compiled", "ivp") else {}
+    alone = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1200.0, solver=solver, signals=[], t=t,
+                            **opts)
+    full = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1200.0, solver=solver, signals=["Tg"], t=t,
+                           **opts)
+    assert alone.signals == {} and alone.x.shape == (2, 11)
+    np.testing.assert_allclose(alone.x, full.x, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(alone.v, full.v, rtol=1e-12, atol=1e-15)

@@ -193,7 +193,7 @@ def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
         Output times [s]; default the uniform grid of ``scenario.sample_rate`` over
         ``[0, t_end]``.
     signals : sequence of str, optional
-        Signals to return (default all of the model's).
+        Signals to return (default all of the model's; an empty list: the states alone).
     **options
         ``ivp`` options (method, rtol, atol, max_step); ``compiled`` options (rtol, atol,
         max_step, max_steps).

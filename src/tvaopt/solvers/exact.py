@@ -388,8 +388,11 @@ def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.nd
     if not ok[0]:
         raise SimulationError("exact solver: the eigenbasis of this design is defective "
                               "(damping at critical); use solver 'compiled' or 'ivp'")
+    t = np.asarray(t, dtype=float)
+    if not rows:  # the states only
+        return states.on_grid(t)[0], np.empty((0, t.size))
     sig, _ = signal_series(system, omega, scenario, t, rows, eig)
-    return states.on_grid(np.asarray(t, dtype=float))[0], sig[0]
+    return states.on_grid(t)[0], sig[0]
 
 
 def signal_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray,

@@ -94,5 +94,7 @@ def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.nd
     w = np.full((1, 1), float(omega))
     t = np.asarray(t, dtype=float)
     states = _expsum(*_amplitudes(system, w, scenario, Outputs.states(system))).on_grid(t)[0]
+    if not rows:  # the states only
+        return states, np.empty((0, t.size))
     sig = _expsum(*_amplitudes(system, w, scenario, Outputs.signals(system, rows))).on_grid(t)
     return states, sig[0]
