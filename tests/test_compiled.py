@@ -418,3 +418,44 @@ def test_engine_orders_with_phases_agree_with_the_exact_solver():
     assert ok.all()
     for m in ms:
         np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
+
+
+def test_compiled_torques_run_as_python_read_each_elements_own_parameters(monkeypatch):
+    """The compiled coupling torques run as plain Python (numba's ``py_func``, under NumPy's
+    bounds checks: compiled code would read past a wrong parameter view silently), with the
+    kind table's torque functions as Python too: two two-stage springs with their own
+    (k2, theta1) on two couplings of a chain, at twists and rates set here; each coupling's
+    torque against k theta + c theta' + (k2 - k) sign(theta) max(|theta| - theta1, 0)
+    written out by hand."""
+    from tvaopt.model import from_dict
+    from tvaopt.model.kinds import KIND_IDS, KINDS
+    from tvaopt.scenario import Scenario
+    from tvaopt.solvers import _compiled_rhs as crhs
+    from tvaopt.solvers._network import encode, signal_codes
+    model = from_dict({
+        "name": "two_two_stage", "engine": "p",
+        "inertias": [{"name": "p", "J": 1.6}, {"name": "q", "J": 0.4},
+                     {"name": "s", "J": 0.9}],
+        "couplings": [
+            {"name": "T0", "between": ["p", "q"], "k": 60000.0, "c": 4.0, "kind": "two_stage",
+             "k2": 90000.0, "theta1": 0.01},
+            {"name": "Tf", "between": ["q", "s"], "k": 9000.0, "c": 25.0, "kind": "two_stage",
+             "k2": 45000.0, "theta1": 0.015},
+            {"name": "Tg", "between": ["s", "drive"], "k": 1e5, "c": 0.1}]})
+    python_kinds = {i: getattr(KINDS[name].torque, "py_func", KINDS[name].torque)
+                    for name, i in KIND_IDS.items()}
+
+    def dispatch(kind, p, k, c, twist, rate, state, speed):
+        return python_kinds[int(kind)](p, k, c, twist, rate, state, speed)
+
+    monkeypatch.setattr(crhs, "_element_torque", dispatch)
+    codes, idx = signal_codes(model, ["Tg"])
+    iv, fv, _ = crhs.pack(encode(model, model.resolve({})), Scenario(), codes, idx)
+    row, w = np.ascontiguousarray(fv[0]), np.full(iv[crhs.W_SIZE], np.nan)
+    twist, rate = np.array([0.03, -0.02, 0.001]), np.array([0.5, -1.0, 2.0])
+    w[iv[crhs.W_TW]:iv[crhs.W_TW] + 3], w[iv[crhs.W_RT]:iv[crhs.W_RT] + 3] = twist, rate
+    crhs.torques.py_func(np.zeros(6), -1, 90.0, iv, row, w)
+    expected = [60000.0 * 0.03 + 4.0 * 0.5 + (90000.0 - 60000.0) * (0.03 - 0.01),
+                9000.0 * -0.02 + 25.0 * -1.0 - (45000.0 - 9000.0) * (0.02 - 0.015),
+                1e5 * 0.001 + 0.1 * 2.0]
+    np.testing.assert_allclose(w[iv[crhs.W_T]:iv[crhs.W_T] + 3], expected, rtol=1e-13)
