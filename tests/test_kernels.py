@@ -76,6 +76,28 @@ def test_banded_solve_pivots_over_the_whole_band(bw, row):
         np.testing.assert_allclose(X, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
 
 
+@pytest.mark.parametrize("bw", [1, 2])
+def test_banded_solve_pivot_size_counts_the_imaginary_part(bw):
+    """The pivot's size is |re| + |im| (LAPACK's izamax): dynamic stiffnesses whose diagonal
+    is purely imaginary (every inertia tuned exactly to the forcing, K - w^2 M = 0, its
+    damping i w c left) and whose other entries in the band are 1e-9 of it. The diagonal is
+    the right pivot; a size by the real part alone would take a 1e-9 entry instead and
+    multiply the rounding by 1e9. Against np.linalg.solve."""
+    rng = np.random.default_rng(10 + bw)
+    n = 8
+    for _ in range(20):
+        Z = np.zeros((n, n), dtype=complex)
+        for i in range(n):
+            for j in range(max(0, i - bw), min(n, i + bw + 1)):
+                Z[i, j] = 1e-9 * (rng.normal() + 1j * rng.normal())
+            Z[i, i] = 1j * rng.uniform(1.0, 2.0)
+        F = rng.normal(size=n) + 1j * rng.normal(size=n)
+        ref = np.linalg.solve(Z, F)
+        X = np.empty(n, dtype=complex)
+        _solve(Z.copy(), F.copy(), X, bw)
+        np.testing.assert_allclose(X, ref, rtol=0, atol=1e-13 * np.max(np.abs(ref)))
+
+
 def test_pair_weight_of_nearly_cancelling_exponents():
     """A lightly damped mode with its conjugate, a forcing near resonance: the exponents' sum
     is small against each, where the product of their exponentials would lose digits."""
