@@ -49,6 +49,25 @@ def test_phi1_series_branch_matches_expm1():
     assert phi1_of(0j, 1 + 0j) == 1.0
 
 
+def _band_noise(n: int, bw: int, scale: float, rng: np.random.Generator) -> np.ndarray:
+    """An (n, n) complex matrix of bandwidth ``bw`` whose band holds ``scale`` times standard
+    normal entries (real and imaginary parts)."""
+    Z = np.zeros((n, n), dtype=complex)
+    for i in range(n):
+        for j in range(max(0, i - bw), min(n, i + bw + 1)):
+            Z[i, j] = scale * (rng.normal() + 1j * rng.normal())
+    return Z
+
+
+def _assert_solves_as_lapack(Z: np.ndarray, F: np.ndarray, bw: int, tol: float) -> None:
+    """The banded solve of ``Z x = F`` equals np.linalg.solve's to ``tol`` of its largest
+    entry."""
+    ref = np.linalg.solve(Z, F)
+    X = np.empty(F.size, dtype=complex)
+    _solve(Z.copy(), F.copy(), X, bw)
+    np.testing.assert_allclose(X, ref, rtol=0, atol=tol * np.max(np.abs(ref)))
+
+
 @pytest.mark.parametrize("bw", [1, 2, 3])
 @pytest.mark.parametrize("row", ["last", "middle"])
 def test_banded_solve_pivots_over_the_whole_band(bw, row):
@@ -59,21 +78,14 @@ def test_banded_solve_pivots_over_the_whole_band(bw, row):
     rng = np.random.default_rng(bw)
     n = 9
     for _ in range(20):
-        Z = np.zeros((n, n), dtype=complex)
-        for i in range(n):
-            for j in range(max(0, i - bw), min(n, i + bw + 1)):
-                Z[i, j] = 1e-8 * (rng.normal() + 1j * rng.normal())
+        Z = _band_noise(n, bw, 1e-8, rng)
         for c in range(n):
             Z[c, c] = 0.0
             r = min(n - 1, c + (bw if row == "last" else max(1, bw // 2)))
             if r > c:
                 Z[r, c] = rng.uniform(1.0, 2.0) * np.exp(1j * rng.uniform(0, 2 * np.pi))
         Z[n - 1, n - 1] = 1.0 + 0.5j  # nothing below the last column's diagonal
-        F = rng.normal(size=n) + 1j * rng.normal(size=n)
-        ref = np.linalg.solve(Z, F)
-        X = np.empty(n, dtype=complex)
-        _solve(Z.copy(), F.copy(), X, bw)
-        np.testing.assert_allclose(X, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+        _assert_solves_as_lapack(Z, rng.normal(size=n) + 1j * rng.normal(size=n), bw, 1e-12)
 
 
 @pytest.mark.parametrize("bw", [1, 2])
@@ -86,16 +98,9 @@ def test_banded_solve_pivot_size_counts_the_imaginary_part(bw):
     rng = np.random.default_rng(10 + bw)
     n = 8
     for _ in range(20):
-        Z = np.zeros((n, n), dtype=complex)
-        for i in range(n):
-            for j in range(max(0, i - bw), min(n, i + bw + 1)):
-                Z[i, j] = 1e-9 * (rng.normal() + 1j * rng.normal())
-            Z[i, i] = 1j * rng.uniform(1.0, 2.0)
-        F = rng.normal(size=n) + 1j * rng.normal(size=n)
-        ref = np.linalg.solve(Z, F)
-        X = np.empty(n, dtype=complex)
-        _solve(Z.copy(), F.copy(), X, bw)
-        np.testing.assert_allclose(X, ref, rtol=0, atol=1e-13 * np.max(np.abs(ref)))
+        Z = _band_noise(n, bw, 1e-9, rng)
+        Z[np.arange(n), np.arange(n)] = 1j * rng.uniform(1.0, 2.0, n)
+        _assert_solves_as_lapack(Z, rng.normal(size=n) + 1j * rng.normal(size=n), bw, 1e-13)
 
 
 def test_pair_weight_of_nearly_cancelling_exponents():

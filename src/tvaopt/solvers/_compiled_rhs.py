@@ -349,9 +349,7 @@ def static_state(x, omega, iv, fv, sc, w):
     norm = _static_residual(x, omega, iv, fv, sc, w, r)
     for _ in range(80):
         if norm <= tol:
-            if iv[ROAD_ON] >= 0:
-                _drop_rigid_rotation(x, iv, fv)
-            return STATIC_OK
+            break
         step = _solve(_tangent(x, omega, iv, fv, w), -r)
         alpha = 1.0
         while True:
@@ -366,7 +364,7 @@ def static_state(x, omega, iv, fv, sc, w):
         x[:ni] = trial[:ni]
         r[:] = rt
         norm = n_trial
-    if norm > tol:
+    if not norm <= tol:  # (a NaN norm fails too)
         return STATIC_FAILED
     if iv[ROAD_ON] >= 0:
         _drop_rigid_rotation(x, iv, fv)
