@@ -12,7 +12,7 @@ from tvaopt.model.excitation import EngineOrder, EngineTorque, LoadDrive
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, exact
 from tvaopt.solvers._forcing import Outputs
-from tvaopt.solvers._moments import SERIES_RADIUS, _solve, pair_weight, phi1_of
+from tvaopt.solvers._moments import SERIES_RADIUS, _solve, pair_weight, phi1_of, term_sizes
 
 SPEEDS = np.linspace(600, 2000, 29)
 
@@ -101,6 +101,22 @@ def test_banded_solve_pivot_size_counts_the_imaginary_part(bw):
         Z = _band_noise(n, bw, 1e-9, rng)
         Z[np.arange(n), np.arange(n)] = 1j * rng.uniform(1.0, 2.0, n)
         _assert_solves_as_lapack(Z, rng.normal(size=n) + 1j * rng.normal(size=n), bw, 1e-13)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-3, 1e3, 1e150, 1e200, 1e-150, 1e-200])
+def test_error_estimate_sums_are_the_moduli_at_any_scale(scale):
+    """The kernel's two sums of term moduli, for terms of every size: within rounding of the
+    sums written with ``np.abs``, including where the squares of a component would overflow
+    (1e200: the fast form alone gives inf) or underflow (1e-200: the fast form alone gives
+    0)."""
+    rng = np.random.default_rng(7)
+    c = scale * (rng.normal(size=9) + 1j * rng.normal(size=9))
+    c[3] = 0.0  # a term the output does not see
+    kappa = rng.uniform(1.0, 1e3, 6)
+    size, modal = term_sizes(c, kappa, 3)
+    assert size == pytest.approx(np.sum(np.abs(c)), rel=1e-14)
+    assert modal == pytest.approx(np.sum(kappa * np.abs(c[3:])), rel=1e-14)
+    assert size > 0 and np.isfinite(size)
 
 
 def test_pair_weight_of_nearly_cancelling_exponents():

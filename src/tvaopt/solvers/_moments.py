@@ -97,6 +97,42 @@ def phi1_of(x: complex, ex: complex) -> complex:
     return (ex - 1.0) / x
 
 
+FAST_MODULUS_RANGE = (1e-140, 1e140)
+"""Sums of term moduli inside this range are taken from :math:`\\sqrt{x^2 + y^2}` terms
+(:func:`term_sizes`); outside it they are summed again with ``abs``."""
+
+
+@njit(cache=True)
+def term_sizes(c: np.ndarray, kappa: np.ndarray, first: int) -> tuple[float, float]:
+    """:math:`\\sum_p |c_p|` and :math:`\\sum_j \\kappa_j |c_{first+j}|`, the two sums of the
+    error estimate.
+
+    Numba's ``abs`` of a complex number is ``hypot``, which guards every call against
+    overflow and underflow of the squares: it was 45% of the moments kernel's time for
+    ``dmf`` (0.82 against 0.58 us a design-speed on one thread, ``benchmarks/bench_kernels.py``'s
+    batch). So each modulus is :math:`\\sqrt{x^2 + y^2}` (within an ulp or two of ``hypot``),
+    and only a sum outside :data:`FAST_MODULUS_RANGE` is summed again with ``abs``: a sum
+    below 1e140 has no term whose squares overflowed (an overflowed term is infinite), and
+    one above 1e-140 does not notice terms below 1e-154, whose squares may underflow."""
+    size = 0.0
+    modal = 0.0
+    for p in range(c.size):
+        r = np.sqrt(c[p].real * c[p].real + c[p].imag * c[p].imag)
+        size += r
+        if p >= first:
+            modal += kappa[p - first] * r
+    if FAST_MODULUS_RANGE[0] < size < FAST_MODULUS_RANGE[1]:
+        return size, modal
+    size = 0.0
+    modal = 0.0
+    for p in range(c.size):
+        r = abs(c[p])
+        size += r
+        if p >= first:
+            modal += kappa[p - first] * r
+    return size, modal
+
+
 @njit(cache=True)
 def _solve(Z: np.ndarray, F: np.ndarray, X: np.ndarray, bw: int) -> None:
     """``X = Z^{-1} F`` by Gaussian elimination with partial pivoting (``Z``, ``F`` overwritten)
@@ -351,13 +387,9 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
                 c[F2 + i] = cz[b, k, i] * a[i]
             mu1 = 0j
             msq = 0j
-            size = 0.0
-            modal = 0.0
-            for i in range(m):
-                modal += kappa[b, i] * abs(c[F2 + i])
+            size, modal = term_sizes(c, kappa[b], F2)
             for p in range(P):
                 mu1 += c[p] * ph[p]
-                size += abs(c[p])
                 acc = 0.5 * c[p] * W[p, p]
                 for q in range(p + 1, P):
                     acc += c[q] * W[p, q]
