@@ -158,6 +158,30 @@ def test_truck_driveline_matrices_and_modes_by_hand():
     assert 2.0 < modes.undamped_hz[0, 1] < 8.0  # the driveline shuffle of a heavy truck
 
 
+@pytest.mark.parametrize(("name", "speed"), [("truck_driveline", 1000), ("dmf_cpva", 1400),
+                                           ("dmf_tmd", 1200)])
+def test_output_rows_are_built_for_any_rows_in_any_order(name, speed):
+    """The output matrices are built for the rows asked for: any subset, in any order or
+    repeated, is those rows of every signal's matrices, and an alias is its signal's row
+    (gear stages' input torques, the road load, accelerations, pendulum angles)."""
+    p = tvaopt.load_problem(name, speed=speed)
+    model = p.model
+    omega = np.array([speed * np.pi / 30]) if model.speed_dependent else None
+    system = model.assemble(p.decode(p.design_vector("nominal")[None]), omega)
+    every = list(range(len(system.signals)))
+    full = system.outputs(every)
+    rng = np.random.default_rng(3)
+    for rows in (every[::-1], [every[-1]] * 2 + [0], list(rng.permutation(every)[:5])):
+        # a fresh system: nothing built before but these rows
+        fresh = model.assemble(p.decode(p.design_vector("nominal")[None]), omega)
+        for got, want in zip(fresh.outputs(rows), full, strict=True):
+            np.testing.assert_array_equal(got, want[:, rows])
+    for alias, target in model.aliases.items():
+        a, t = system.signal_rows([alias, target])
+        for m in full:
+            np.testing.assert_array_equal(m[:, a], m[:, t])
+
+
 @pytest.mark.parametrize(("solver", "options"), [
     ("ivp", TIGHT), ("compiled", {"rtol": 1e-10, "atol": 1e-12})])
 def test_truck_driveline_exact_equals_the_integrators(solver, options):

@@ -10,6 +10,7 @@ of the state, the drive oscillation, the engine torque and the mean torque.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -83,9 +84,10 @@ def assemble(model: Drivetrain, params: dict[str, np.ndarray], omega: Any = None
         C[:, j, j] += q["c"]
         assert w is not None
         K[:, j, j] += q["m"] * (q["r"] * q["order"] * s[pend.host] * w) ** 2
-    out = _outputs(model, p, s, vectors, M, C, K, drive_k, drive_c, engine, mean_force)
-    return LinearSystem(M, C, K, engine, mean_force, drive_k, drive_c, *out, omega=w,
-                        rigid=model.road is not None)
+    names, rows_of = _outputs(model, p, s, vectors, M, C, K, drive_k, drive_c, engine,
+                              mean_force)
+    return LinearSystem(M, C, K, engine, mean_force, drive_k, drive_c, names, rows_of,
+                        omega=w, rigid=model.road is not None)
 
 
 def _coupling_vector(model: Drivetrain, cpl: Any, p: dict[str, np.ndarray], batch: int
@@ -119,51 +121,92 @@ def _scatter(mat: np.ndarray, vec: np.ndarray, e: np.ndarray, value: np.ndarray,
         vec += value[:, None] * e
 
 
+OutputMatrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+"""``out_x, out_v`` (B, K, n) and ``out_dk, out_dc, out_e, out_m`` (B, K) of K signals (see
+:class:`~tvaopt.model.network.LinearSystem`)."""
+
+
 def _outputs(model: Drivetrain, p: dict[str, np.ndarray], s: dict[str, np.ndarray],
              vectors: dict[str, np.ndarray], M: np.ndarray, C: np.ndarray, K: np.ndarray,
              drive_k: np.ndarray, drive_c: np.ndarray, engine: np.ndarray,
-             mean_force: np.ndarray) -> tuple[Any, ...]:
-    """Signal names and output matrices (see :class:`LinearSystem`)."""
+             mean_force: np.ndarray) -> tuple[tuple[str, ...], Callable[[list[int]],
+                                                                     OutputMatrices]]:
+    """Signal names, and the function that gives the output matrices of signal rows.
+
+    The matrices are built for the rows asked for only (each set of rows once, then kept):
+    a solver reads one to three signals of the several per coupling and inertia, and
+    building all of them was most of the assembly's time for a chain of 16 inertias.
+    """
     base = model._base_signals()
-    batch, n = M.shape[:2]
-    rows = {sig: i for i, sig in enumerate(base)}
-    ox = np.zeros((batch, len(base), n))
-    ov = np.zeros_like(ox)
-    odk, odc, oe, om = (np.zeros((batch, len(base))) for _ in range(4))
+    names = tuple(base + list(model.aliases))
+    index = {sig: i for i, sig in enumerate(base)}
+    # each base row: how to build it; an alias row is its target's
+    recipe: dict[int, tuple[str, Any]] = {}
     for cpl in model.couplings:
-        e, drive = vectors[cpl.name], cpl.b == DRIVE
-        ones, zeros = np.ones(batch), np.zeros(batch)
-        for sig, kk, cc in ((cpl.name, p[cpl.k], p[cpl.c]), (f"twist_{cpl.name}", ones, zeros)):
-            r = rows[sig]
-            ox[:, r], ov[:, r] = kk[:, None] * e, cc[:, None] * e
-            if drive:
-                odk[:, r], odc[:, r] = -kk, -cc
+        recipe[index[cpl.name]] = ("torque", cpl)
+        recipe[index[f"twist_{cpl.name}"]] = ("twist", cpl)
         if cpl.ratio:
-            src, r = rows[cpl.name], rows[f"{cpl.name}_in"]
-            n_ratio = p[cpl.ratio][:, None]
-            ox[:, r], ov[:, r] = ox[:, src] / n_ratio, ov[:, src] / n_ratio
-            odk[:, r], odc[:, r] = odk[:, src] / n_ratio[:, 0], odc[:, src] / n_ratio[:, 0]
+            recipe[index[f"{cpl.name}_in"]] = ("input", cpl)
     if model.road is not None:
-        r, v = rows[model.road.name], model.index(model.road.on)
-        ov[:, r, v] = p[model.road.c]
-        om[:, r] = 1.0 / s[model.road.on]
-    Minv = inverse_mass(M)
+        recipe[index[model.road.name]] = ("road", model.road)
     ni = len(model.inertia_names)  # the inertias are the first ni states
-    vel = [rows[f"vel_{name}"] for name in model.inertia_names]
-    acc = [rows[f"acc_{name}"] for name in model.inertia_names]
-    ov[:, vel, np.arange(ni)] = 1.0
-    Mi = Minv[:, :ni]  # acceleration of each inertia: its row of M^-1 (-K x - C v + f)
-    ox[:, acc] = -(Mi @ K)
-    ov[:, acc] = -(Mi @ C)
-    odk[:, acc] = np.einsum("bij,bj->bi", Mi, drive_k)
-    odc[:, acc] = np.einsum("bij,bj->bi", Mi, drive_c)
-    oe[:, acc] = Mi @ engine
-    om[:, acc] = np.einsum("bij,bj->bi", Mi, mean_force - engine)
+    for i, name in enumerate(model.inertia_names):
+        recipe[index[f"vel_{name}"]] = ("vel", i)
+        recipe[index[f"acc_{name}"]] = ("acc", i)
     for pend in model.pendulums:
-        ox[:, rows[f"phi_{pend.name}"], model.index(pend.name)] = 1.0
-    names = base + list(model.aliases)
-    alias_rows = [rows[t] for t in model.aliases.values()]
-    mats = [ox, ov, odk, odc, oe, om]
-    if alias_rows:
-        mats = [np.concatenate([m, m[:, alias_rows]], axis=1) for m in mats]
-    return (tuple(names), *mats)
+        recipe[index[f"phi_{pend.name}"]] = ("phi", model.index(pend.name))
+    target = [index[t] for t in model.aliases.values()]
+    batch, n = M.shape[:2]
+    made: dict[tuple[int, ...], OutputMatrices] = {}
+    acc: list[tuple[np.ndarray, ...]] = []
+
+    def accelerations() -> tuple[np.ndarray, ...]:
+        """Every inertia's acceleration rows: its row of M^-1 (-K x - C v + f)."""
+        if not acc:
+            Mi = inverse_mass(M)[:, :ni]
+            acc.append((-(Mi @ K), -(Mi @ C), np.einsum("bij,bj->bi", Mi, drive_k),
+                        np.einsum("bij,bj->bi", Mi, drive_c), Mi @ engine,
+                        np.einsum("bij,bj->bi", Mi, mean_force - engine)))
+        return acc[0]
+
+    def coupling(cpl: Any, torque: bool) -> tuple[np.ndarray, ...]:
+        """Torque (``k e``, ``c e``) or twist (``e``, 0) rows of a coupling."""
+        e = vectors[cpl.name]
+        kk, cc = (p[cpl.k], p[cpl.c]) if torque else (np.ones(batch), np.zeros(batch))
+        if cpl.b == DRIVE:
+            return kk[:, None] * e, cc[:, None] * e, -kk, -cc
+        return kk[:, None] * e, cc[:, None] * e, np.zeros(batch), np.zeros(batch)
+
+    def rows_of(rows: list[int]) -> OutputMatrices:
+        key = tuple(rows)
+        if key in made:
+            return made[key]
+        k_out = len(rows)
+        ox = np.zeros((batch, k_out, n))
+        ov = np.zeros_like(ox)
+        odk, odc, oe, om = (np.zeros((batch, k_out)) for _ in range(4))
+        for j, r in enumerate(rows):
+            kind, what = recipe[r if r < len(base) else target[r - len(base)]]
+            if kind in ("torque", "twist"):
+                ox[:, j], ov[:, j], odk[:, j], odc[:, j] = coupling(what, kind == "torque")
+            elif kind == "input":  # the input side of a gear stage: the torque over n
+                x, v, dk, dc = coupling(what, True)
+                n_ratio = p[what.ratio][:, None]
+                ox[:, j], ov[:, j] = x / n_ratio, v / n_ratio
+                odk[:, j], odc[:, j] = dk / n_ratio[:, 0], dc / n_ratio[:, 0]
+            elif kind == "road":
+                ov[:, j, model.index(what.on)] = p[what.c]
+                om[:, j] = 1.0 / s[what.on]
+            elif kind == "vel":
+                ov[:, j, what] = 1.0
+            elif kind == "acc":
+                ax, av, adk, adc, ae, am = accelerations()
+                ox[:, j], ov[:, j] = ax[:, what], av[:, what]
+                odk[:, j], odc[:, j], oe[:, j], om[:, j] = (adk[:, what], adc[:, what],
+                                                            ae[:, what], am[:, what])
+            else:  # a pendulum's angle
+                ox[:, j, what] = 1.0
+        made[key] = (ox, ov, odk, odc, oe, om)
+        return made[key]
+
+    return names, rows_of

@@ -24,7 +24,7 @@ values when they are resolved (signs, ratios, speed consistency around loops).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -100,11 +100,10 @@ class LinearSystem:
         Forcing by the drive oscillation angle [N m/rad] and rate [N m s/rad].
     signals : tuple of str
         Signal names, in the row order of the output matrices.
-    out_x, out_v : ndarray, shape (B, n_sig, n)
-        Signal = out_x @ x + out_v @ xdot + out_dk dphi_v + out_dc dphi_v_dot + out_e T_e(t)
-        + out_m T_m.
-    out_dk, out_dc, out_e, out_m : ndarray, shape (B, n_sig)
-        Feedthrough of the drive oscillation, of the engine torque and of the mean torque.
+    output_rows : callable
+        Signal rows (a list of K indices into :attr:`signals`) to their output matrices
+        ``(out_x, out_v, out_dk, out_dc, out_e, out_m)``, see :meth:`outputs`; each set of
+        rows is built once, when first asked for.
     omega : ndarray (B,) or None
         Engine speed of each row [rad/s] for speed-dependent networks; ``None`` otherwise.
     rigid : bool
@@ -120,14 +119,20 @@ class LinearSystem:
     drive_k: np.ndarray
     drive_c: np.ndarray
     signals: tuple[str, ...]
-    out_x: np.ndarray
-    out_v: np.ndarray
-    out_dk: np.ndarray
-    out_dc: np.ndarray
-    out_e: np.ndarray
-    out_m: np.ndarray
+    output_rows: Callable[[list[int]], tuple[np.ndarray, ...]] = field(repr=False)
     omega: np.ndarray | None = None
     rigid: bool = False
+
+    def outputs(self, rows: Sequence[int]) -> tuple[np.ndarray, ...]:
+        """Output matrices of the signals at ``rows`` (K of them): ``out_x, out_v`` (B, K,
+        n), ``out_dk, out_dc, out_e, out_m`` (B, K), with
+
+        signal = out_x @ x + out_v @ xdot + out_dk dphi_v + out_dc dphi_v_dot
+        + out_e T_e(t) + out_m T_m
+
+        (the drive oscillation's angle and rate, the engine torque, the mean torque). The
+        arrays are shared between calls: read them, do not write them."""
+        return self.output_rows([int(r) for r in rows])
 
     @property
     def batch(self) -> int:

@@ -71,8 +71,7 @@ class Outputs:
     @classmethod
     def signals(cls, system: LinearSystem, rows: list[int]) -> Outputs:
         """The named signals of ``system`` at ``rows``."""
-        return cls(system.out_x[:, rows], system.out_v[:, rows], system.out_dk[:, rows],
-                   system.out_dc[:, rows], system.out_e[:, rows], system.out_m[:, rows])
+        return cls(*system.outputs(rows))
 
     @classmethod
     def states(cls, system: LinearSystem) -> Outputs:

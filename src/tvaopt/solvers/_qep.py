@@ -76,9 +76,9 @@ def _null_vector(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: 
     n = M.shape[0]
     l2 = lam * lam
     norm = 0.0
-    for c in range(n):
+    for c in range(n):  # (entries beyond 2 bw of the diagonal are never read)
         col = 0.0
-        for r in range(n):
+        for r in range(max(0, c - 2 * bw), min(n, c + 2 * bw + 1)):
             if abs(r - c) <= bw:
                 q = l2 * M[r, c] + lam * C[r, c] + K[r, c]
                 col += abs(q.real) + abs(q.imag)  # (no hypot: it would dominate the cost)
@@ -183,8 +183,9 @@ def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray
             _null_vector(lj, M[b], C[b], K[b], bw, Q, piv, x)
             back[b] = max(back[b], _backward_error(lj, M[b], C[b], K[b], bw, x))
             s = 0.0
+            scale = 1.0 + abs(lj) ** 2
             for r in range(n):
-                s += (1.0 + abs(lj) ** 2) * (x[r].real ** 2 + x[r].imag ** 2)
+                s += scale * (x[r].real ** 2 + x[r].imag ** 2)
             s = 1.0 / np.sqrt(s)
             for r in range(n):
                 x[r] *= s

@@ -52,8 +52,8 @@ class _LinearRHS:
         self.n, self.omega, self.scenario = n, omega, scenario
         Minv = np.linalg.inv(system.M[b])
         Tm = scenario.engine.mean
-        self.out = (system.out_x[b, rows], system.out_v[b, rows], system.out_dk[b, rows],
-                    system.out_dc[b, rows], system.out_e[b, rows], system.out_m[b, rows] * Tm)
+        ox, ov, odk, odc, oe, om = system.outputs(rows)
+        self.out = (ox[b], ov[b], odk[b], odc[b], oe[b], om[b] * Tm)
         self.z0 = np.concatenate([x_static, np.zeros(n)])
         self.n_states = 0
         # One matrix for a scalar time (every integrator step): [dz; sig] = W [z; u; 1],

@@ -127,4 +127,6 @@ def _repeat_rows(system: LinearSystem, times: int) -> LinearSystem:
     for k, v in fields.items():
         if isinstance(v, np.ndarray) and k != "engine":
             fields[k] = np.repeat(v, times, axis=0)
+    fields["output_rows"] = lambda rows: tuple(np.repeat(a, times, axis=0)
+                                               for a in system.outputs(rows))
     return LinearSystem(**fields)
