@@ -459,3 +459,19 @@ def test_compiled_torques_run_as_python_read_each_elements_own_parameters(monkey
                 9000.0 * -0.02 + 25.0 * -1.0 - (45000.0 - 9000.0) * (0.02 - 0.015),
                 1e5 * 0.001 + 0.1 * 2.0]
     np.testing.assert_allclose(w[iv[crhs.W_T]:iv[crhs.W_T] + 3], expected, rtol=1e-13)
+
+
+@pytest.mark.parametrize("amplitude", [0.0, 1e-3, 1.0])
+def test_drive_oscillations_of_any_amplitude_agree_with_the_exact_solver(amplitude):
+    """The drive's oscillation through the compiled right-hand side's loads, whose shortcut
+    for no oscillation must be taken at an amplitude of exactly zero only (1.0 rad is
+    exactly representable too, and linear: the response scales with it)."""
+    sc = tvaopt.Scenario.from_dict({"drive": {"amplitude": amplitude, "frequency_ratio": 0.5,
+                                              "phase": 0.4}, "t_end": 0.3})
+    d = random_designs(TABLE1_BOUNDS, 2, seed=4)
+    c, ok = evaluate(dmf(), d, [1000], STD_PTP, scenario=sc, solver="compiled", rtol=1e-9,
+                     atol=1e-12)
+    ex, _ = evaluate(dmf(), d, [1000], STD_PTP, scenario=sc)
+    assert ok.all()
+    for m in STD_PTP:
+        np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)

@@ -168,6 +168,36 @@ def test_a_relative_scatter_of_exactly_50_percent_is_allowed():
     with pytest.raises(InputError, match=r"robust.scatter.k1.rel = 0.5000001.*\(0, 0.5\]"):
         tvaopt.load_problem("dmf", speed=800, robust={"scatter": {
             "k1": {"dist": "uniform", "rel": 0.5000001}}})
+    with pytest.raises(InputError, match=r"robust.scatter.k1.rel = 0.0.*\(0, 0.5\]"):
+        tvaopt.load_problem("dmf", speed=800, robust={"scatter": {  # its open end
+            "k1": {"dist": "uniform", "rel": 0.0}}})
+
+
+@pytest.mark.parametrize("samples", [1, 0, 2.0, True])
+def test_monte_carlo_needs_two_draws_or_more(samples):
+    robust = parse_robust({"scatter": {"k1": "5%"}}, tvaopt.dmf(), 2, "test")
+    design = {"k1": np.array([12732.0]), "c1": np.array([30.0])}
+    with pytest.raises(InputError, match=r"samples = .*an integer >= 2"):
+        monte_carlo(robust, design, samples, seed=0)
+    assert monte_carlo(robust, design, 2, seed=0)["k1"].shape == (2,)
+
+
+def test_truncated_normal_draws_by_hand():
+    """``truncnorm`` at +-1.5 sd: every draw within the clip, symmetric about the nominal,
+    with the truncated normal's standard deviation, sd sqrt(1 - 2 c phi(c) / (2 Phi(c) - 1))
+    for c = 1.5 (written out here with math.erf)."""
+    import math
+    c, rel = 1.5, 0.05
+    robust = parse_robust({"scatter": {"k1": {"dist": "truncnorm", "rel": rel, "clip": c}}},
+                          tvaopt.dmf(), 2, "test")
+    u = monte_carlo(robust, {"k1": np.array([1.0])}, 40000, seed=2)["k1"]
+    assert np.all(np.abs(u - 1.0) <= c * rel * (1 + 1e-12))
+    phi = math.exp(-c * c / 2) / math.sqrt(2 * math.pi)
+    mass = math.erf(c / math.sqrt(2))  # 2 Phi(c) - 1
+    sd = rel * math.sqrt(1 - 2 * c * phi / mass)
+    assert u.mean() == pytest.approx(1.0, abs=4 * sd / np.sqrt(u.size))
+    assert u.std() == pytest.approx(sd, rel=0.02)
+    assert np.mean(u > 1.0) == pytest.approx(0.5, abs=0.01)
 
 
 def test_constraint_statistic_needs_a_robust_problem():

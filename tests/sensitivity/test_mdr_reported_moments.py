@@ -81,6 +81,15 @@ def test_higher_order_must_be_an_integer(order):
         mdr.analyze(PROBLEM, X, model(X), higher_order=order)
 
 
+@pytest.mark.parametrize("tol", [1.0, 1.5, -1e-9, "1e-6", None])
+def test_zero_tolerance_outside_its_range_is_an_error(tol):
+    """``zero_tol`` is a number in [0, 1): its ends and beyond, and non-numbers, are named."""
+    X = mdr.sample(PROBLEM, N=3)
+    with pytest.raises(InputError, match="zero_tol"):
+        mdr.analyze(PROBLEM, X, model(X), zero_tol=tol)
+    mdr.analyze(PROBLEM, X, model(X), zero_tol=0)  # its closed end is taken
+
+
 def test_zero_tolerance_is_relative_to_the_largest_output():
     """|F(c)| <= zero_tol * max|Y| is 'zero': 1e-5 against outputs of ~150 is zero at 1e-6."""
     problem = {"num_vars": 2, "names": ["u", "v"], "bounds": [[1.0, 0.1], [100.0, 1.0]],
