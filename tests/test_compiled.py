@@ -191,10 +191,9 @@ def test_workers_forked_after_the_parent_ran_the_kernels_and_threads_take_turns(
         assert list(ex.map(_nominal_arc_spring, range(4))) == [here] * 4
 
 
-def test_first_step_is_scipys_select_initial_step():
-    """The compiled integrator's first step against scipy's own rule on the same state."""
-    from scipy.integrate._ivp.common import select_initial_step
-
+def _two_stage_state():
+    """The compiled right-hand side of ``dmf_two_stage`` at 900 rpm as a Python function of
+    (t, z), its static start, and the arguments the integrator's functions take."""
     from tvaopt.scenario import Scenario
     from tvaopt.solvers._compiled_rhs import NI, NPD, NST, W_SIZE, pack, rhs
     from tvaopt.solvers._network import encode, signal_codes
@@ -212,24 +211,51 @@ def test_first_step_is_scipys_select_initial_step():
     z[:nsys] = NetworkRHS(model, encode(model, p), p, omega, Scenario(), ["Tg"]).z0
     y0, sig = np.empty(1), np.empty(1)
     rhs(0.0, z, omega, iv, row, sc, w, np.empty(ns), 0, y0)
+    args = (omega, iv, row, sc, w, y0, sig, nsys, 1)
 
     def fun(t, y):
         out = np.empty(ns)
-        _dopri.f(t, np.array(y, dtype=float), out, 0, omega, iv, row, sc, w, y0, sig, nsys, 1)
+        _dopri.f(t, np.array(y, dtype=float), out, 0, *args)
         return out
 
+    return fun, z, args
+
+
+def test_first_step_is_scipys_select_initial_step():
+    """The compiled integrator's first step against scipy's own rule on the same state, from
+    the start of the integration and from a time close to its end (the interval left)."""
+    from scipy.integrate._ivp.common import select_initial_step
+    fun, z, args = _two_stage_state()
+    ns = z.size
     # the static start, and a state away from it (the rule weighs each state by
     # atol + |z| rtol: at the start most states are 0)
     moved = z + np.random.default_rng(5).normal(0.0, 1e-2, ns) * (1 + np.abs(z))
-    for state in (z, moved):
-        f0 = fun(0.0, state)
+    for t0, state in ((0.0, z), (0.0, moved), (0.6 - 1e-9, z), (0.6 - 1e-9, moved)):
+        f0 = fun(t0, state)
         for rtol, atol, max_step in ((1e-5, 1e-5, np.inf), (1e-9, 1e-11, np.inf),
                                      (1e-9, 1e-11, 1e-5), (1e-3, 1e-9, np.inf)):
-            mine = _dopri.initial_step(0.0, state.copy(), f0, 0.6, max_step, rtol, atol,
-                                       np.empty(ns), np.empty(ns), omega, iv, row, sc, w, y0,
-                                       sig, nsys, 1)
-            ref = select_initial_step(fun, 0.0, state, 0.6, max_step, f0, 1, 4, rtol, atol)
+            mine = _dopri.initial_step(t0, state.copy(), f0, 0.6, max_step, rtol, atol,
+                                       np.empty(ns), np.empty(ns), *args)
+            ref = select_initial_step(fun, t0, state, 0.6, max_step, f0, 1, 4, rtol, atol)
             assert mine == pytest.approx(ref, rel=1e-12)
+            if t0 > 0:  # the interval left bounds it
+                assert mine == pytest.approx(0.6 - t0, rel=1e-12)
+
+
+def test_a_step_below_the_smallest_is_raised_to_it_and_taken_as_scipy_does():
+    """A proposed step below 10 spacings of the time is raised to that minimum and attempted
+    (scipy's RK45: only a step that must shrink below it is a collapse)."""
+    fun, z, args = _two_stage_state()
+    t = 0.1
+    ref = RK45(fun, t, z.copy(), 0.6, first_step=1e-30, rtol=1e-5, atol=1e-5)
+    ref.step()
+    ns = z.size
+    K = np.empty(7 * ns)
+    K[:ns] = fun(t, z)
+    status, t_new, _ = _dopri.step(t, 0.6, z.copy(), K, np.empty(ns), 1e-30, 1e-5, 1e-5,
+                                   np.inf, *args)
+    assert ref.status == "running" and status == _dopri.OK
+    assert t_new == ref.t == t + 10 * (np.nextafter(t, np.inf) - t)
 
 
 def test_two_stage_spring_on_a_later_coupling_through_both_integrators():
