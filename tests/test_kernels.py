@@ -309,3 +309,19 @@ def test_a_forked_worker_makes_its_own_thread_pool():
             np.testing.assert_array_equal(a, np.linalg.inv(p))
     finally:
         numba.set_num_threads(old)
+
+
+@pytest.mark.parametrize("model", [dmf, dmf_tmd])
+def test_no_oscillating_torque_gives_no_oscillation(model):
+    """An engine order of zero amplitude and no drive oscillation: the network stays at its
+    static equilibrium, so every std is exactly 0 and every mean the mean engine torque's
+    (Tg and Tf transmit it all) for an ok design: a variance of exactly zero is not a failed
+    error estimate."""
+    sc = Scenario(engine=EngineTorque(mean=300.0, orders=(EngineOrder(3.0, 0.0),)))
+    d = random_designs(TABLE3_BOUNDS if model is dmf_tmd else TABLE1_BOUNDS, 3, seed=2)
+    v, ok = evaluate(model(), d, [800, 1400], ["std_Tg", "std_Tf", "mean_Tg", "mean_Tf"],
+                     scenario=sc)
+    assert ok.all()
+    assert np.all(v["std_Tg"] == 0.0) and np.all(v["std_Tf"] == 0.0)
+    np.testing.assert_allclose(v["mean_Tg"], 300.0, rtol=1e-12)
+    np.testing.assert_allclose(v["mean_Tf"], 300.0, rtol=1e-12)
