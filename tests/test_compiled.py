@@ -430,20 +430,24 @@ def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined():
     assert worst < 1e-8
 
 
+def _assert_agrees_with_exact(d, speeds, sc):
+    """STD_PTP of ``dmf`` designs ``d``: compiled (rtol 1e-9, atol 1e-12) against exact to
+    1e-7, every design ok."""
+    c, ok = evaluate(dmf(), d, speeds, STD_PTP, scenario=sc, solver="compiled", rtol=1e-9,
+                     atol=1e-12)
+    ex, _ = evaluate(dmf(), d, speeds, STD_PTP, scenario=sc)
+    assert ok.all()
+    for m in STD_PTP:
+        np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
+
+
 def test_engine_orders_with_phases_agree_with_the_exact_solver():
     """Two engine orders with non-zero phases (the phase enters the compiled right-hand
     side's own torque formula) and a window starting after t = 0."""
     sc = tvaopt.Scenario.from_dict({"engine": {"mean": 300.0, "orders": [
         {"order": 3.0, "amplitude": 500.0, "phase": 0.7},
         {"order": 1.5, "amplitude": 200.0, "phase": -1.9}]}, "t_start": 0.1, "t_end": 0.4})
-    d = random_designs(TABLE1_BOUNDS, 4, seed=11)
-    ms = STD_PTP
-    c, ok = evaluate(dmf(), d, [900, 1500], ms, scenario=sc, solver="compiled", rtol=1e-9,
-                     atol=1e-12)
-    ex, _ = evaluate(dmf(), d, [900, 1500], ms, scenario=sc)
-    assert ok.all()
-    for m in ms:
-        np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
+    _assert_agrees_with_exact(random_designs(TABLE1_BOUNDS, 4, seed=11), [900, 1500], sc)
 
 
 def test_compiled_torques_run_as_python_read_each_elements_own_parameters(monkeypatch):
@@ -494,10 +498,4 @@ def test_drive_oscillations_of_any_amplitude_agree_with_the_exact_solver(amplitu
     exactly representable too, and linear: the response scales with it)."""
     sc = tvaopt.Scenario.from_dict({"drive": {"amplitude": amplitude, "frequency_ratio": 0.5,
                                               "phase": 0.4}, "t_end": 0.3})
-    d = random_designs(TABLE1_BOUNDS, 2, seed=4)
-    c, ok = evaluate(dmf(), d, [1000], STD_PTP, scenario=sc, solver="compiled", rtol=1e-9,
-                     atol=1e-12)
-    ex, _ = evaluate(dmf(), d, [1000], STD_PTP, scenario=sc)
-    assert ok.all()
-    for m in STD_PTP:
-        np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
+    _assert_agrees_with_exact(random_designs(TABLE1_BOUNDS, 2, seed=4), [1000], sc)

@@ -10,6 +10,7 @@ of the state, the drive oscillation, the engine torque and the mean torque.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -158,16 +159,14 @@ def _outputs(model: Drivetrain, p: dict[str, np.ndarray], s: dict[str, np.ndarra
     target = [index[t] for t in model.aliases.values()]
     batch, n = M.shape[:2]
     made: dict[tuple[int, ...], OutputMatrices] = {}
-    acc: list[tuple[np.ndarray, ...]] = []
 
+    @functools.cache
     def accelerations() -> tuple[np.ndarray, ...]:
-        """Every inertia's acceleration rows: its row of M^-1 (-K x - C v + f)."""
-        if not acc:
-            Mi = inverse_mass(M)[:, :ni]
-            acc.append((-(Mi @ K), -(Mi @ C), np.einsum("bij,bj->bi", Mi, drive_k),
-                        np.einsum("bij,bj->bi", Mi, drive_c), Mi @ engine,
-                        np.einsum("bij,bj->bi", Mi, mean_force - engine)))
-        return acc[0]
+        """Every inertia's acceleration rows (once): its row of M^-1 (-K x - C v + f)."""
+        Mi = inverse_mass(M)[:, :ni]
+        return (-(Mi @ K), -(Mi @ C), np.einsum("bij,bj->bi", Mi, drive_k),
+                np.einsum("bij,bj->bi", Mi, drive_c), Mi @ engine,
+                np.einsum("bij,bj->bi", Mi, mean_force - engine))
 
     def coupling(cpl: Any, torque: bool) -> tuple[np.ndarray, ...]:
         """Torque (``k e``, ``c e``) or twist (``e``, 0) rows of a coupling."""

@@ -103,34 +103,36 @@ FAST_MODULUS_RANGE = (1e-140, 1e140)
 
 
 @njit(cache=True)
+def _moduli_sums(c: np.ndarray, kappa: np.ndarray, first: int, fast: bool
+                 ) -> tuple[float, float]:
+    """The two sums of :func:`term_sizes`, each modulus as :math:`\\sqrt{x^2 + y^2}`
+    (``fast``) or by ``abs``."""
+    size = 0.0
+    modal = 0.0
+    for p in range(c.size):
+        r = np.sqrt(c[p].real * c[p].real + c[p].imag * c[p].imag) if fast else abs(c[p])
+        size += r
+        if p >= first:
+            modal += kappa[p - first] * r
+    return size, modal
+
+
+@njit(cache=True)
 def term_sizes(c: np.ndarray, kappa: np.ndarray, first: int) -> tuple[float, float]:
     """:math:`\\sum_p |c_p|` and :math:`\\sum_j \\kappa_j |c_{first+j}|`, the two sums of the
     error estimate.
 
     Numba's ``abs`` of a complex number is ``hypot``, which guards every call against
-    overflow and underflow of the squares: it was 45% of the moments kernel's time for
+    overflow and underflow of the squares: it was about 30% of the moments kernel's time for
     ``dmf`` (0.82 against 0.58 us a design-speed on one thread, ``benchmarks/bench_kernels.py``'s
     batch). So each modulus is :math:`\\sqrt{x^2 + y^2}` (within an ulp or two of ``hypot``),
     and only a sum outside :data:`FAST_MODULUS_RANGE` is summed again with ``abs``: a sum
     below 1e140 has no term whose squares overflowed (an overflowed term is infinite), and
     one above 1e-140 does not notice terms below 1e-154, whose squares may underflow."""
-    size = 0.0
-    modal = 0.0
-    for p in range(c.size):
-        r = np.sqrt(c[p].real * c[p].real + c[p].imag * c[p].imag)
-        size += r
-        if p >= first:
-            modal += kappa[p - first] * r
+    size, modal = _moduli_sums(c, kappa, first, True)
     if FAST_MODULUS_RANGE[0] < size < FAST_MODULUS_RANGE[1]:
         return size, modal
-    size = 0.0
-    modal = 0.0
-    for p in range(c.size):
-        r = abs(c[p])
-        size += r
-        if p >= first:
-            modal += kappa[p - first] * r
-    return size, modal
+    return _moduli_sums(c, kappa, first, False)
 
 
 @njit(cache=True)
