@@ -96,3 +96,47 @@ def test_sweep_study_writes_orders_and_isolation(tmp_path) -> None:
         assert t["acc_s"][i] == pytest.approx(W**2 * abs(X[1]), rel=1e-10)
         assert t["isolation_dB"][i] == pytest.approx(20 * np.log10(abs(X[1] / X[0])),
                                                      rel=1e-10)
+
+
+def test_pendulum_order_amplitudes_match_the_hand_written_frequency_response() -> None:
+    """A speed-dependent network (all speeds assembled at once, one row a speed): a host
+    inertia with a linearised pendulum of order 2.9, matrices typed here (those
+    ``tests/test_cpva.py`` checks by hand), and the tuned order 3 cancelling the host's 3rd
+    order at every speed."""
+    from tvaopt.model import from_dict
+    from tvaopt.model.excitation import EngineOrder, EngineTorque
+
+    def host(order: float) -> tvaopt.model.Drivetrain:
+        return from_dict({
+            "name": "host", "engine": "h", "inertias": [{"name": "h", "J": 2.0}],
+            "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 2.0e4, "c": 5.0}],
+            "pendulums": [{"name": "p", "on": "h", "mass": 0.5, "order": order, "r": 0.02,
+                           "c": 0.0, "count": 4, "path": "circular"}]})
+
+    scen = Scenario(engine=EngineTorque(orders=(EngineOrder(3.0, 500.0),)))
+    res = order_amplitudes(host(2.9), {}, SPEEDS, [3.0], scen, ["Tg"], ["h"])
+    m, r, n = 4 * 0.5, 0.02, 2.9
+    R0 = r * (1 + n**2)
+    M = np.array([[2.0 + m * R0**2, m * r * R0], [m * r * R0, m * r**2]])
+    for i, speed in enumerate(SPEEDS):
+        w = speed * 2.0 * np.pi / 60.0
+        W = 3.0 * w
+        K = np.array([[2.0e4, 0.0], [0.0, m * n**2 * r**2 * w**2]])
+        C = np.array([[5.0, 0.0], [0.0, 0.0]])
+        X = np.linalg.solve(K - W**2 * M + 1j * W * C, np.array([500.0, 0.0]))
+        assert res.signals["Tg"][i, 0] == pytest.approx(abs((2.0e4 + 5.0j * W) * X[0]),
+                                                        rel=1e-10)
+        assert res.accelerations["h"][i, 0] == pytest.approx(W**2 * abs(X[0]), rel=1e-10)
+    tuned = order_amplitudes(host(3.0), {}, SPEEDS, [3.0], scen, ["Tg"], ["h"])
+    assert np.all(tuned.accelerations["h"] <= 1e-9 * res.accelerations["h"])
+
+
+def test_order_analysis_names_what_it_refuses() -> None:
+    with pytest.raises(tvaopt.InputError, match="inertias.*'q'.*p, s"):
+        order_amplitudes(tvaopt.dmf(), DESIGN, SPEEDS, [3.0], Scenario(), ["Tg"], ["p", "q"])
+    with pytest.raises(tvaopt.InputError, match="params.*one design"):
+        order_amplitudes(tvaopt.dmf(), {**DESIGN, "k1": [1e4, 2e4]}, SPEEDS, [3.0],
+                         Scenario(), ["Tg"], ["p", "s"])
+    with pytest.raises(tvaopt.InputError, match="speeds_rpm"):
+        order_amplitudes(tvaopt.dmf(), DESIGN, [600.0, -1.0], [3.0], Scenario(), ["Tg"],
+                         ["p", "s"])

@@ -87,6 +87,41 @@ def _row_groups(omega: np.ndarray, B: int) -> list[tuple[np.ndarray | slice, flo
     return [(np.array([b]), float(omega[b])) for b in range(B)]
 
 
+def period_samples(system: LinearSystem, omega: np.ndarray, scenario: Scenario,
+                   rows: list[int], g: float, n: int) -> np.ndarray:
+    """The steady state at ``n + 1`` equally spaced times over one period
+    :math:`2\\pi/(g\\omega)` (its first point again at the end), at every speed at once.
+
+    With :math:`t_j = 2\\pi j/(g\\omega n)` each harmonic's phase :math:`\\Omega_h t_j =
+    2\\pi (r_h/g) j/n` does not depend on the speed, so one set of phase factors serves
+    all speeds:
+
+    .. math:: s_j = s_{st} + \\sum_h \\mathrm{Re}\\big(S_h\\, e^{2\\pi i (r_h/g) j/n}\\big).
+
+    Parameters
+    ----------
+    omega : ndarray (1, S) or (B, S)
+        Engine speeds [rad/s] (see :func:`~tvaopt.solvers._forcing.harmonic_response`).
+    rows : list of int
+        Signal rows of ``system``.
+    g : float
+        The period's base ratio: every forcing ratio :math:`r_h` is a multiple of it for
+        the samples to close the period (:func:`~tvaopt.solvers._forcing.common_period_ratio`).
+    n : int
+        Samples per period.
+
+    Returns
+    -------
+    ndarray (B, S, K, n + 1)
+    """
+    offset, _, ys = _amplitudes(system, omega, scenario, Outputs.signals(system, rows))
+    phase = 2.0 * np.pi * np.arange(n + 1) / n
+    y = np.broadcast_to(offset[:, None, :, None], (*ys[0].shape, n + 1)).copy()
+    for h, Y in zip(harmonics(scenario), ys, strict=True):
+        y += np.real(Y[..., None] * np.exp(1j * (h.ratio / g) * phase))
+    return y
+
+
 def time_series(system: LinearSystem, omega: float, scenario: Scenario, t: np.ndarray,
                 rows: list[int]) -> tuple[np.ndarray, np.ndarray]:
     """Steady-state states (2n, N) relative to the steady rotation, and signals ``rows``

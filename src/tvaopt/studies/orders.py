@@ -5,15 +5,15 @@ The steady response of a linear drivetrain is periodic with the common period of
 :math:`T = 2\\pi / (g\\,\\omega)` with :math:`g` the greatest common divisor of the orders
 present (engine orders and the drive's frequency ratio). One period sampled at :math:`N`
 points gives every order's complex amplitude exactly by the discrete Fourier transform
-(:math:`N` above twice the highest harmonic), from :func:`tvaopt.simulate` with the
-``steady`` solver:
+(:math:`N` above twice the highest harmonic), from the ``steady`` solver's frequency response
+sampled over one period at every speed at once
+(:func:`tvaopt.solvers.steady.period_samples`):
 
 .. math:: s(t) = s_0 + \\sum_o \\mathrm{Re}\\big(S_o e^{i o \\omega t}\\big), \\qquad
           |S_o| = \\frac{2}{N} \\Big|\\sum_{j<N} s(t_j) e^{-i o \\omega t_j}\\Big|.
 
-The angular acceleration of an inertia is the model's signal ``acc_<inertia>`` [rad/s^2] when
-the model has one; otherwise it follows from the inertia's angle, :math:`|A_o| = (o\\omega)^2
-|X_o|` (angles relative to the mean drive rotation, whose own acceleration is zero). The
+The angular acceleration of an inertia is the model's signal ``acc_<inertia>`` [rad/s^2]
+(every network has one per inertia; :math:`|A_o| = (o\\omega)^2 |X_o|`). The
 isolation ratio of order :math:`o` is :math:`20 \\log_{10}(|A_{o,gearbox}| / |A_{o,engine}|)`
 [dB]: negative where the absorber isolates the gearbox input from the engine.
 """
@@ -30,9 +30,9 @@ import numpy as np
 
 from tvaopt.errors import InputError
 from tvaopt.model.couplings import DRIVE
-from tvaopt.model.excitation import rpm_to_rad_s
+from tvaopt.model.excitation import check_speeds, rpm_to_rad_s
 from tvaopt.scenario import Scenario
-from tvaopt.solvers import simulate
+from tvaopt.solvers import steady
 
 __all__ = ["ACC_SIGNAL", "OrderResult", "base_order", "isolation_inertias", "order_amplitudes"]
 
@@ -142,27 +142,39 @@ def order_amplitudes(model: Any, params: Mapping[str, float], speeds_rpm: Sequen
     g = base_order([*orders_arr, *_forcing_orders(scenario)])
     k = np.rint(orders_arr / g).astype(int)
     n = max(64, 8 * int(max(k.max(), max(_forcing_orders(scenario)) / g)))
-    steady = scenario.with_(response="steady")
+    speeds = check_speeds(speeds_rpm, "speeds_rpm")
+    p = model.resolve(params)
+    if next(iter(p.values())).shape[0] != 1:
+        raise InputError("params", "a batch", "one design for the order analysis")
     acc_signal = {i: ACC_SIGNAL.format(i) for i in inertias}
-    wanted = list(dict.fromkeys([*signals, *(s for s in acc_signal.values()
-                                             if s in model.signal_names)]))
-    sig_out = {s: np.empty((len(speeds_rpm), k.size)) for s in signals}
-    acc_out = {i: np.empty((len(speeds_rpm), k.size)) for i in inertias}
-    for si, speed in enumerate(speeds_rpm):
-        omega = float(rpm_to_rad_s(speed))
-        period = 2.0 * np.pi / (g * omega)
-        t = np.arange(n + 1) * (period / n)  # one period and its first point again
-        r = simulate(model, params, speed, scenario=steady, solver="steady", signals=wanted, t=t)
+    for i, name in acc_signal.items():
+        if name not in model.signal_names:
+            raise InputError("inertias", i, "names of the model's inertias: "
+                             + ", ".join(model.inertia_names))
+    wanted = list(dict.fromkeys([*signals, *acc_signal.values()]))
+    canon = [model.canonical_signal(s) for s in wanted]
+    omega = rpm_to_rad_s(speeds)
+    S = speeds.size
+    # all speeds at once: a speed-dependent network (pendulums) has one row per speed
+    if model.speed_dependent:
+        system = model.assemble(p, omega)
+        assert system.omega is not None
+        w = system.omega[:, None]
+    else:
+        system = model.assemble(p)
+        w = omega[None, :]
+    sig = steady.period_samples(system, w, scenario, system.signal_rows(canon), g, n)
+    sig = sig.reshape(S, len(canon), n + 1)
+    sig_out = {s: np.empty((S, k.size)) for s in signals}
+    acc_out = {i: np.empty((S, k.size)) for i in inertias}
+    for si in range(S):
+        period = 2.0 * np.pi / (g * float(omega[si]))
 
         def amp(y: np.ndarray, period: float = period) -> np.ndarray:
             return _amplitudes(y, k, period, orders)
 
         for s in signals:
-            sig_out[s][si] = amp(r[s])
+            sig_out[s][si] = amp(sig[si, wanted.index(s)])
         for i in inertias:
-            if acc_signal[i] in r.signals:
-                acc_out[i][si] = amp(r[acc_signal[i]])  # the model's own signal
-            else:
-                x = r.x[r.inertia_names.index(i)]
-                acc_out[i][si] = (orders_arr * omega) ** 2 * amp(x)
+            acc_out[i][si] = amp(sig[si, wanted.index(acc_signal[i])])
     return OrderResult(np.asarray(speeds_rpm, dtype=float), orders_arr, sig_out, acc_out)
