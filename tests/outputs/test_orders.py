@@ -132,9 +132,9 @@ def test_pendulum_order_amplitudes_match_the_hand_written_frequency_response() -
 
 
 def test_order_analysis_names_what_it_refuses() -> None:
-    with pytest.raises(tvaopt.InputError, match="inertias.*'q'.*p, s"):
+    with pytest.raises(tvaopt.InputError, match=r"inertias.*'q'.*p, s"):
         order_amplitudes(tvaopt.dmf(), DESIGN, SPEEDS, [3.0], Scenario(), ["Tg"], ["p", "q"])
-    with pytest.raises(tvaopt.InputError, match="params.*one design"):
+    with pytest.raises(tvaopt.InputError, match=r"params.*one design"):
         order_amplitudes(tvaopt.dmf(), {**DESIGN, "k1": [1e4, 2e4]}, SPEEDS, [3.0],
                          Scenario(), ["Tg"], ["p", "s"])
     with pytest.raises(tvaopt.InputError, match="speeds_rpm"):

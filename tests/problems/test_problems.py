@@ -265,3 +265,23 @@ def test_str_is_pymoos_header_format():
         "# n_obj: 2 (std_Tg, std_Tf)\n# n_ieq_constr: 0\n# n_eq_constr: 0\n")
     from pymoo.problems import get_problem
     assert str(get_problem("zdt1")).endswith("\n")
+
+
+def test_problem_files_are_read_once_within_a_pass_and_again_after_it(tmp_path):
+    """``reading_once`` (config validation) reads each problem file once; outside it, and in
+    the next pass, an edited file is read again."""
+    from tvaopt.problems import spec as spec_module
+    src = list_problems()["dmf"].read_text(encoding="utf-8")
+    path = tmp_path / "mine.toml"
+    path.write_text(src, encoding="utf-8")
+    with spec_module.reading_once():
+        first = spec_module.load_spec(path)
+        with spec_module.reading_once():  # re-entrant: the outer pass's files
+            assert spec_module.load_spec(tmp_path / "." / "mine.toml") is first
+        path.write_text(src.replace('objectives = ["std_Tg", "std_Tf"]',
+                                    'objectives = ["std_Tf", "std_Tg"]'), encoding="utf-8")
+        assert spec_module.load_spec(path) is first  # the file as first read, in one pass
+    assert first.objectives == ("std_Tg", "std_Tf")
+    assert spec_module.load_spec(path).objectives == ("std_Tf", "std_Tg")
+    with spec_module.reading_once():
+        assert spec_module.load_spec(path).objectives == ("std_Tf", "std_Tg")

@@ -31,8 +31,9 @@ code::
 
 from __future__ import annotations
 
+import contextlib
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -463,6 +464,36 @@ def read_toml(path: Path, what: str = "problem file") -> dict[str, Any]:
         raise InputError("TOML", str(exc), "valid TOML", where=str(path)) from None
 
 
+#: Problem files already read by :func:`load_spec` while :func:`reading_once` is active, by
+#: resolved path (``None``: every call reads the file).
+_read_once: dict[Path, ProblemSpec] | None = None
+
+
+@contextlib.contextmanager
+def reading_once() -> Iterator[None]:
+    """Within this block :func:`load_spec` reads and validates each problem file once.
+
+    For one pass over many configs that name the same files (validating the paper's 13
+    configs read 11 problem files 141 times). The files are taken as they were at their first
+    read: outside the block every call reads the file again, so an edit between two runs is
+    always seen. Re-entrant: an inner block shares the outer one's files.
+    """
+    global _read_once
+    if _read_once is not None:
+        yield
+        return
+    _read_once = {}
+    try:
+        yield
+    finally:
+        _read_once = None
+
+
 def load_spec(path: Path) -> ProblemSpec:
-    """Read and validate a problem file."""
-    return parse(read_toml(path), str(path), base=path.parent)
+    """Read and validate a problem file (once per file within :func:`reading_once`)."""
+    if _read_once is None:
+        return parse(read_toml(path), str(path), base=path.parent)
+    key = path.resolve()
+    if key not in _read_once:
+        _read_once[key] = parse(read_toml(path), str(path), base=path.parent)
+    return _read_once[key]

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from tvaopt.errors import InputError, unknown_name
+from tvaopt.problems.spec import reading_once
 from tvaopt.studies.config import (
     COMMON_KEYS,
     CONFIG_VERSION,
@@ -86,9 +87,10 @@ def load_configs(paths: str | Path | Sequence[str | Path], out: str | Path | Non
     """Validate every config (files and folders), check names and the references between
     studies (against the studies finished in ``out`` too, if given), and order them so that
     each study runs after the studies it reads."""
-    configs = [load_config(p) for p in config_files(paths)]
-    by_name = _check_names(configs)
-    check_references(configs, None if out is None else Path(out))
+    with reading_once():  # the configs name the same problem files again and again
+        configs = [load_config(p) for p in config_files(paths)]
+        by_name = _check_names(configs)
+        check_references(configs, None if out is None else Path(out))
     ordered: list[StudyConfig] = []
     state: dict[str, int] = {}
 
