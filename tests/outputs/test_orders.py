@@ -140,3 +140,11 @@ def test_order_analysis_names_what_it_refuses() -> None:
     with pytest.raises(tvaopt.InputError, match="speeds_rpm"):
         order_amplitudes(tvaopt.dmf(), DESIGN, [600.0, -1.0], [3.0], Scenario(), ["Tg"],
                          ["p", "s"])
+
+
+def test_no_oscillating_torque_has_no_order_amplitude() -> None:
+    from tvaopt.model.excitation import EngineTorque
+    res = order_amplitudes(tvaopt.dmf(), DESIGN, SPEEDS, [1.5, 3.0], Scenario(
+        engine=EngineTorque(orders=())), ["Tg"], ["p", "s"])
+    assert res.signals["Tg"].shape == (len(SPEEDS), 2)
+    assert np.all(res.signals["Tg"] == 0.0) and np.all(res.accelerations["s"] == 0.0)

@@ -116,7 +116,8 @@ def period_samples(system: LinearSystem, omega: np.ndarray, scenario: Scenario,
     """
     offset, _, ys = _amplitudes(system, omega, scenario, Outputs.signals(system, rows))
     phase = 2.0 * np.pi * np.arange(n + 1) / n
-    y = np.broadcast_to(offset[:, None, :, None], (*ys[0].shape, n + 1)).copy()
+    shape = (offset.shape[0], omega.shape[-1], offset.shape[1], n + 1)
+    y = np.broadcast_to(offset[:, None, :, None], shape).copy()  # no harmonics: the static state
     for h, Y in zip(harmonics(scenario), ys, strict=True):
         y += np.real(Y[..., None] * np.exp(1j * (h.ratio / g) * phase))
     return y

@@ -141,7 +141,7 @@ def order_amplitudes(model: Any, params: Mapping[str, float], speeds_rpm: Sequen
     orders_arr = np.asarray(orders, dtype=float)
     g = base_order([*orders_arr, *_forcing_orders(scenario)])
     k = np.rint(orders_arr / g).astype(int)
-    n = max(64, 8 * int(max(k.max(), max(_forcing_orders(scenario)) / g)))
+    n = max(64, 8 * int(max([k.max(), *(r / g for r in _forcing_orders(scenario))])))
     speeds = check_speeds(speeds_rpm, "speeds_rpm")
     p = model.resolve(params)
     if next(iter(p.values())).shape[0] != 1:
