@@ -9,7 +9,10 @@ speeds), the std measures' time per design-speed on 1 and 2 threads with the sym
 interleaved, and the largest relative difference of the measures; then the probe residual
 (``exact.inverse_residual``), the basis condition and the largest eigenpair backward error of
 the symmetric path for those chains,
-heavily damped chains, the truck driveline and three identical tuned masses.
+heavily damped chains, the truck driveline and three identical tuned masses; then the
+eigenvalue stage alone (100 designs, 1 thread): the refined eigenvalues (undamped modes by
+``np.linalg.eigh``, then ``_qep.refined_eigenvalues``) against LAPACK's ``np.linalg.eigvals``
+of the state matrix, with the share of designs sent to LAPACK and the largest difference.
 """
 
 from __future__ import annotations
@@ -83,12 +86,55 @@ def probes() -> None:
               f"backward error {back.max():.1e}  (LAPACK's inverse: probe {full.max():.1e})")
 
 
+def _refined_eigenvalues(s, A: np.ndarray, lam: np.ndarray, good: np.ndarray) -> None:
+    """The symmetric path's eigenvalues, as ``exact._symmetric_eigen`` takes them."""
+    from tvaopt.solvers._qep import refined_eigenvalues
+    w2, X0, cm, _ = exact._undamped_modes(s)
+    refined_eigenvalues(s.M, s.C, s.K, w2, X0, cm, lam, good)
+    if not good.all():
+        lam[~good] = np.linalg.eigvals(A[~good])
+
+
+def eigenvalue_stage(repeats: int) -> None:
+    rng = np.random.default_rng(2024)
+    items = [(n, m, d) for n, m, d, _ in cases(100, rng)[2:]]
+    p = tvaopt.load_problem("truck_driveline", speed=1200)
+    items.append(("truck driveline", p.model,
+                  p.decode(np.random.default_rng(3).uniform(p.xl, p.xu, (100, p.n_var)))))
+    items.append(("chain of 16, c to 5e2", from_dict(chain(16)),
+                  chain_designs(16, 100, 12, c_max=500.0)))
+    numba.set_num_threads(1)
+    print("eigenvalues per design, refined / LAPACK eigvals (1 thread, 100 designs):")
+    for name, model, d in items:
+        s = model.assemble(d)
+        A = s.state_matrix()
+        lam = np.empty(A.shape[:2], complex)
+        good = np.zeros(s.batch, dtype=bool)
+
+        t = {"refined": np.inf, "lapack": np.inf}
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            _refined_eigenvalues(s, A, lam, good)
+            t["refined"] = min(t["refined"], (time.perf_counter() - t0) / s.batch)
+            t0 = time.perf_counter()
+            np.linalg.eigvals(A)
+            t["lapack"] = min(t["lapack"], (time.perf_counter() - t0) / s.batch)
+        ref = np.linalg.eigvals(A)
+        dif = max(float(np.max(np.abs(np.sort(lam[b]) - np.sort(ref[b])))
+                        / np.abs(ref[b]).max()) for b in range(s.batch))
+        print(f"  {name:24s} {t['refined'] * 1e6:6.1f} / {t['lapack'] * 1e6:6.1f} us "
+              f"({t['lapack'] / t['refined']:.2f}x); to LAPACK {1 - good.mean():.0%}; "
+              f"max diff {dif:.1e} of the largest")
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=15)
     args = ap.parse_args()
     timings(args.repeats)
     probes()
+    eigenvalue_stage(args.repeats)
 
 
 if __name__ == "__main__":

@@ -243,7 +243,13 @@ def test_an_inexact_inverse_is_refined_and_what_is_left_counted():
         if flagged:
             assert np.all(err1.min(axis=(1, 2)) > exact.MAX_REL_ERROR) and not ok1.any()
             continue
-        assert ok1.all() and err1.max() < 1e-11
+        # 10x below the failure threshold. (The estimate grows as the probe's residual
+        # squared, and that residual depends on the modes' order and the eigenvectors'
+        # arbitrary phases: for this bend, 0.9e-11 to 1.5e-11 over four noise draws with
+        # LAPACK's eigenvalues, 1.5e-11 to 3.8e-11 with the refined ones, 1.1e-11 and
+        # 3.2e-11 for the first draw with the modes sorted; a bound of 1e-11 held for the
+        # first draw in LAPACK's order only.)
+        assert ok1.all() and err1.max() < 0.1 * exact.MAX_REL_ERROR
         np.testing.assert_allclose(std1, std0, rtol=1e-12)
         np.testing.assert_allclose(mean1, mean0, rtol=0, atol=1e-12 * np.abs(std0).max())
         series = exact.transient_expsum(system, omega, sc, out, (lam, V, bent, ok))[0]
@@ -260,12 +266,101 @@ def test_eigenpairs_off_by_more_than_rounding_take_the_full_decomposition(monkey
     system = model.assemble(chain_designs(8, 4, 9))
     good = exact.eigen(system)
     true_eigvals = np.linalg.eigvals
+    true_refined = exact.refined_eigenvalues
+
+    def refined_off(M, C, K, w2, X0, cm, lam, ok):
+        true_refined(M, C, K, w2, X0, cm, lam, ok)
+        lam *= 1 + 1e-9
+
     monkeypatch.setattr(np.linalg, "eigvals", lambda A: true_eigvals(A) * (1 + 1e-9))
+    monkeypatch.setattr(exact, "refined_eigenvalues", refined_off)
     _, V, Vinv, back = exact._symmetric_eigen(system, system.state_matrix())
     assert np.all(back > 100 * exact.MAX_BACKWARD_ERROR)  # 8.9e-10 to 1.5e-9
     assert np.all(exact.inverse_residual(V, Vinv) <= exact.MAX_PROBE_RESIDUAL)
     lam1, V1, _, ok = exact.eigen(system)
     assert ok.all()
-    np.testing.assert_allclose(lam1, good[0], rtol=1e-13)
+    # (the full decomposition lists them in LAPACK's order)
+    np.testing.assert_allclose(np.sort(lam1, axis=-1), np.sort(good[0], axis=-1), rtol=1e-13)
     A = system.state_matrix()
     assert np.abs(A @ V1 - V1 * lam1[:, None, :]).max() <= 1e-13 * np.abs(A).max()
+
+
+REFINED_CASES = {
+    **CASES,
+    "undamped chain": lambda: (from_dict(chain(8)), chain_designs(8, 5, 11, c_max=0.0)),
+    "heavily damped chain of 16": lambda: (from_dict(chain(16)),
+                                           chain_designs(16, 40, 12, c_max=500.0)),
+    "repeated pair": lambda: (from_dict(triplet_absorbers()), {}),
+}
+
+
+def _refine(system):
+    from tvaopt.solvers._qep import refined_eigenvalues
+    w2, X0, cm, finite = exact._undamped_modes(system)
+    lam = np.empty((system.batch, 2 * system.dof), complex)
+    good = np.zeros(system.batch, dtype=bool)
+    refined_eigenvalues(system.M, system.C, system.K, w2, X0, cm, lam, good)
+    return lam, good & finite
+
+
+@pytest.mark.parametrize("case", list(REFINED_CASES))
+def test_refined_eigenvalues_are_lapacks_in_its_layout_or_flagged(case):
+    """Each design's 2n refined eigenvalues are LAPACK's (matched one to one, to 1e-12 of
+    the largest), conjugate pairs adjacent with the positive imaginary part first and real
+    ones exactly real; or the design is flagged for LAPACK. The modal starts are poor for
+    heavy, non-proportional damping: those chains may be flagged in every design; the
+    repeated pair must be."""
+    model, d = REFINED_CASES[case]()
+    system = model.assemble(d)
+    lam, good = _refine(system)
+    ref = np.linalg.eigvals(system.state_matrix())
+    if case == "repeated pair":
+        assert not good.any()  # one pair found twice: LAPACK's eigenvalues
+        return
+    if "damped" not in case:
+        assert good.mean() >= 0.5, good
+    for b in np.flatnonzero(good):
+        tol = 1e-12 * np.abs(ref[b]).max()
+        left = list(ref[b])
+        for x in lam[b]:
+            i = int(np.argmin(np.abs(np.array(left) - x)))
+            assert abs(left[i] - x) <= tol, (case, b, x, left[i])
+            left.pop(i)
+        j = 0
+        while j < lam.shape[1]:
+            if lam[b, j].imag == 0:
+                j += 1
+                continue
+            assert lam[b, j].imag > 0 and lam[b, j + 1] == np.conj(lam[b, j]), (case, b, j)
+            j += 2
+
+
+def test_refined_eigenvalues_of_the_benchmark_chains_need_lapack_rarely():
+    """The path pays off only if most designs converge: of 200 designs of the chains of 8
+    and 16 in ``benchmarks/bench_kernels.py``'s ranges, at least 90% need no LAPACK."""
+    for n, seed in ((8, 21), (16, 22)):
+        system = from_dict(chain(n)).assemble(chain_designs(n, 200, seed))
+        _, good = _refine(system)
+        assert good.mean() >= 0.9, (n, good.mean())
+
+
+def test_undamped_modes_of_a_non_diagonal_mass_matrix_and_of_bad_designs():
+    """A pendulum couples the mass matrix (Cholesky instead of the diagonal's square root):
+    the start shapes are still M-orthonormal modes of K; a design with non-finite matrices is
+    marked; a mass matrix that is not positive definite gives no starts at all."""
+    from tvaopt.model import dmf_cpva
+    system = dmf_cpva().assemble({"Jp": 1.8, "Js": 0.9, "k1": 12732.0, "c1": 30.0, "m_p": 0.4,
+                                  "r_p": 0.02, "n_p": 3.0, "c_p": 0.01, "N_p": 4.0},
+                                 np.array([120.0]))
+    assert np.count_nonzero(system.M[0] - np.diag(np.diag(system.M[0]))) > 0
+    w2, X0, cm, finite = exact._undamped_modes(system)
+    X = X0[0]
+    np.testing.assert_allclose(X.T @ system.M[0] @ X, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(X.T @ system.K[0] @ X, np.diag(w2[0]), atol=1e-9 * w2.max())
+    np.testing.assert_allclose(cm[0], np.diag(X.T @ system.C[0] @ X), rtol=1e-12)
+    assert finite.all()
+    bad = dataclasses.replace(system, K=np.where(True, np.nan, system.K))
+    assert not exact._undamped_modes(bad)[3].any()
+    M = system.M.copy()
+    M[0, 2, 2] = -1.0
+    assert exact._undamped_modes(dataclasses.replace(system, M=M)) is None

@@ -67,8 +67,10 @@ PHYSICS = ["tests/test_value_types.py", "tests/test_modal_oracle.py",
            "tests/test_readme_network.py", "tests/test_kernels.py", "tests/test_qep.py",
            "tests/test_extrema.py", "tests/outputs/test_orders.py",
            "tests/test_friction.py", "tests/test_compiled.py",
-           "tests/test_compiled_agreement.py", "tests/hardening/test_extreme_designs.py"]
+           "tests/test_compiled_agreement.py", "tests/hardening/test_extreme_designs.py",
+           "tests/hardening/test_range_ends.py"]  # input checks at their ranges' ends
 PROBLEMS = ["tests/test_paper_data.py", "tests/problems", "tests/test_input_errors.py",
+            "tests/hardening/test_range_ends.py",
             "tests/hardening/test_api_inputs.py",  # load_problem's and the API's bad inputs
             "tests/sensitivity/test_gsa_problems.py", "tests/studies/test_configs.py",
             "tests/hardening/test_validate_equals_run.py"]  # every bad config, one line each
@@ -82,7 +84,7 @@ TEST_MAP: list[tuple[str, list[str]]] = [
     ("src/tvaopt/solvers/*", [*PHYSICS, "tests/problems"]),
     ("src/tvaopt/model/*", [*PHYSICS, "tests/test_paper_data.py", "tests/problems"]),
     ("src/tvaopt/scenario.py", [*PHYSICS, "tests/problems"]),
-    ("src/tvaopt/sensitivity/*", ["tests/sensitivity"]),
+    ("src/tvaopt/sensitivity/*", ["tests/sensitivity", "tests/hardening/test_range_ends.py"]),
     ("src/tvaopt/compare/*", ["tests/compare"]),
     ("*", ["tests"]),
 ]

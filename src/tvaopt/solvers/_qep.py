@@ -1,4 +1,5 @@
-"""Compiled kernel: eigenvectors and their inverse for symmetric networks, from the eigenvalues.
+"""Compiled kernels for symmetric networks: the eigenvalues, refined from the undamped modes,
+and the eigenvectors and their inverse from the eigenvalues.
 
 For a network with symmetric :math:`\\mathbf M, \\mathbf C, \\mathbf K` (every network of
 inertias, springs and dampers is: its matrices are the Hessians of a kinetic energy, a
@@ -38,6 +39,14 @@ eigen-decomposition (LAPACK, and the inverse) for a design that fails the probe 
 basis is ill-conditioned; a nearly repeated pair's smaller residual is removed from the
 modal start by one step of iterative refinement
 (:data:`tvaopt.solvers.exact.REFINE_RESIDUAL`).
+
+The eigenvalues themselves (:func:`refined_eigenvalues`) start from the undamped modes
+:math:`\\mathbf K\\boldsymbol\\phi_j = \\omega_j^2\\mathbf M\\boldsymbol\\phi_j` (a symmetric
+eigenproblem of n, against LAPACK's nonsymmetric one of 2n for the state matrix) with the
+modal damping :math:`c_j = \\boldsymbol\\phi_j^T\\mathbf C\\boldsymbol\\phi_j`, and are
+refined one by one by Rayleigh functional iteration in the banded factorisation above. A
+start that does not converge, or two that meet (heavy non-proportional damping, repeated
+eigenvalues), sends its design to LAPACK's eigenvalues.
 """
 
 from __future__ import annotations
@@ -63,15 +72,15 @@ def bandwidth(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> int:
 
 
 @njit(cache=True)
-def _null_vector(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: int,
-                 Q: np.ndarray, piv: np.ndarray, x: np.ndarray) -> None:
-    """Null vector ``x`` (largest entry 1 in |re| + |im|) of :math:`\\lambda^2 M + \\lambda C
-    + K` (bandwidth ``bw``, see :func:`bandwidth`) by inverse iteration (``Q``, ``piv``:
-    scratch).
+def _factor(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: int,
+            Q: np.ndarray, piv: np.ndarray) -> None:
+    """LU factors of :math:`\\lambda^2 M + \\lambda C + K` (bandwidth ``bw``, see
+    :func:`bandwidth`) into ``Q`` and ``piv``.
 
     Banded Gaussian elimination with partial pivoting (as LINPACK's ``gbfa``: a row swap
     moves the rows' entries right of the pivot column, so U has upper bandwidth 2 ``bw`` and
     the multipliers of step ``k`` stay in column ``k``); a dense network has ``bw = n - 1``.
+    A pivot that vanishes is replaced by :math:`\\epsilon\\|\\mathbf Q\\|_1`.
     """
     n = M.shape[0]
     l2 = lam * lam
@@ -108,20 +117,38 @@ def _null_vector(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: 
                 Q[r, k] = f
                 for c in range(k + 1, right + 1):
                     Q[r, c] -= f * Q[k, c]
+
+
+@njit(cache=True)
+def _solve(Q: np.ndarray, piv: np.ndarray, bw: int, x: np.ndarray) -> None:
+    """``x`` <- :math:`\\mathbf Q^{-1}` ``x`` from the factors of :func:`_factor` (as
+    LINPACK's ``gbsl``)."""
+    n = Q.shape[0]
+    for k in range(n):  # L y = P x, swaps and multipliers step by step
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+        for r in range(k + 1, min(n - 1, k + bw) + 1):
+            x[r] -= Q[r, k] * x[k]
+    for r in range(n - 1, -1, -1):  # U x = y
+        acc = x[r]
+        for c in range(r + 1, min(n - 1, r + 2 * bw) + 1):
+            acc -= Q[r, c] * x[c]
+        x[r] = acc / Q[r, r]
+
+
+@njit(cache=True)
+def _null_vector(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: int,
+                 Q: np.ndarray, piv: np.ndarray, x: np.ndarray) -> None:
+    """Null vector ``x`` (largest entry 1 in |re| + |im|) of :math:`\\lambda^2 M + \\lambda C
+    + K` (bandwidth ``bw``) by inverse iteration: two solves (:func:`_factor`,
+    :func:`_solve`) from a vector of ones (``Q``, ``piv``: scratch)."""
+    n = M.shape[0]
+    _factor(lam, M, C, K, bw, Q, piv)
     for r in range(n):
         x[r] = 1.0
     for _ in range(2):
-        for k in range(n):  # L y = P x, swaps and multipliers step by step (as gbsl)
-            p = piv[k]
-            if p != k:
-                x[k], x[p] = x[p], x[k]
-            for r in range(k + 1, min(n - 1, k + bw) + 1):
-                x[r] -= Q[r, k] * x[k]
-        for r in range(n - 1, -1, -1):  # U x = y
-            acc = x[r]
-            for c in range(r + 1, min(n - 1, r + 2 * bw) + 1):
-                acc -= Q[r, c] * x[c]
-            x[r] = acc / Q[r, r]
+        _solve(Q, piv, bw, x)
         big = 0.0
         for r in range(n):
             big = max(big, abs(x[r].real) + abs(x[r].imag))
@@ -204,3 +231,197 @@ def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray
             for i in range(m):
                 Vinv[b, j, i] /= norm
 
+
+
+MAX_REFINE_STEPS = 30
+"""Most steps of :func:`_refine` for one eigenvalue; a start that has not converged by then
+sends its design to LAPACK's eigenvalues (median 2 steps for the chains of
+``benchmarks/bench_kernels.py``)."""
+REFINE_TOL = 1e-7
+""":func:`_refine` has converged when a step moves the eigenvalue by at most this times
+:math:`|\\lambda| + \\lambda_s`, :math:`\\lambda_s` the largest start's modulus (the
+network's frequency scale: an absolute floor for eigenvalues near 0, a rigid-body mode's).
+The iteration converges at least quadratically near a simple eigenvalue, so after a step
+that small the error is of the order of its square, 1e-14; each pair's backward error is
+checked afterwards in any case (:data:`tvaopt.solvers.exact.MAX_BACKWARD_ERROR`), and
+``tests/test_qep.py`` checks the eigenvalues against LAPACK's to 1e-12."""
+REAL_TOL = 1e-10
+"""A complex start that converges to an imaginary part of at most this times
+:math:`|\\lambda| + \\lambda_s` has found a real eigenvalue (an overdamped mode: the other
+real one is refined from the modal estimate of the pair's sum)."""
+MIN_GAP = 1e-8
+"""Two eigenvalues of one design closer than this times :math:`|\\lambda| + \\lambda_s`
+are taken as one found twice (or a repeated pair): the design takes LAPACK's eigenvalues."""
+
+_CONVERGED, _FAILED, _LEFT_REAL_AXIS = 0, 1, 2
+
+
+@njit(cache=True)
+def _roots(a: complex, b: complex, c: complex) -> tuple[complex, complex]:
+    """The roots of :math:`a\\lambda^2 + b\\lambda + c = 0` without cancellation
+    (:math:`q = -(b \\pm \\sqrt{b^2 - 4ac})/2` with the sign that adds magnitudes, roots
+    :math:`q/a` and :math:`c/q`)."""
+    sq = np.sqrt(b * b - 4.0 * a * c)
+    if (np.conj(b) * sq).real < 0:
+        sq = -sq
+    q = -0.5 * (b + sq)
+    if q == 0:
+        return 0j, 0j
+    return q / a, c / q
+
+
+@njit(cache=True)
+def _refine(lam: complex, x: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray,
+            bw: int, scale: float, real: bool, Q: np.ndarray, piv: np.ndarray,
+            y: np.ndarray) -> tuple[complex, complex, int]:
+    """An eigenvalue of :math:`\\mathbf Q(\\lambda) = \\lambda^2\\mathbf M + \\lambda\\mathbf C
+    + \\mathbf K` near ``lam``, from the start vector ``x`` (overwritten), by Rayleigh
+    functional iteration (nonlinear inverse iteration with the Rayleigh functional of a
+    symmetric problem; cubic convergence near a simple eigenvalue):
+
+    .. math:: \\mathbf x \\leftarrow \\mathbf Q(\\lambda)^{-1}\\mathbf Q'(\\lambda)\\mathbf x,
+              \\qquad \\lambda \\leftarrow \\text{the root nearest } \\lambda \\text{ of }
+              \\mathbf x^T\\mathbf Q(\\lambda)\\mathbf x = 0
+
+    (:math:`\\mathbf Q' = 2\\lambda\\mathbf M + \\mathbf C`; the transpose, not the conjugate
+    transpose: for symmetric matrices the left null vector is the right one).
+
+    Returns the eigenvalue, the functional's other root at the last vector (for a real pair
+    of a proportionally damped mode, the other eigenvalue) and ``_CONVERGED``
+    (:data:`REFINE_TOL`, with ``scale`` the :math:`\\lambda_s` there), ``_FAILED`` (not within
+    :data:`MAX_REFINE_STEPS`, or a non-finite step), or, for a ``real`` start (real
+    arithmetic), ``_LEFT_REAL_AXIS`` with the functional's complex root of positive
+    imaginary part when its roots are no longer real.
+    """
+    n = M.shape[0]
+    for _ in range(MAX_REFINE_STEPS):
+        _factor(lam, M, C, K, bw, Q, piv)
+        for r in range(n):
+            acc = 0j
+            for c in range(max(0, r - bw), min(n, r + bw + 1)):
+                acc += (2.0 * lam * M[r, c] + C[r, c]) * x[c]
+            y[r] = acc
+        _solve(Q, piv, bw, y)
+        big = 0.0
+        for r in range(n):
+            big = max(big, abs(y[r].real) + abs(y[r].imag))
+        if not big > 0 or not np.isfinite(big):
+            return lam, lam, _FAILED
+        for r in range(n):
+            x[r] = y[r] / big
+        a = b = c0 = 0j
+        for r in range(n):
+            for c in range(max(0, r - bw), min(n, r + bw + 1)):
+                xx = x[r] * x[c]
+                a += M[r, c] * xx
+                b += C[r, c] * xx
+                c0 += K[r, c] * xx
+        if real and (b * b - 4.0 * a * c0).real < 0:
+            r1, r2 = _roots(complex(a.real, 0.0), complex(b.real, 0.0), complex(c0.real, 0.0))
+            return (r1 if r1.imag > 0 else r2), lam, _LEFT_REAL_AXIS
+        r1, r2 = _roots(a, b, c0)
+        if abs(r1 - lam) <= abs(r2 - lam):
+            new, other = r1, r2
+        else:
+            new, other = r2, r1
+        if real:
+            new, other = complex(new.real, 0.0), complex(other.real, 0.0)
+        step = abs(new - lam)
+        lam = new
+        if not np.isfinite(step):
+            return lam, other, _FAILED
+        if step <= REFINE_TOL * (abs(lam) + scale):
+            return lam, other, _CONVERGED
+    return lam, lam, _FAILED
+
+
+@njit(cache=True)
+def _apart(lam: np.ndarray, m: int, x: complex, scale: float) -> bool:
+    """Whether ``x`` is more than :data:`MIN_GAP` (:math:`|x| + \\lambda_s`) from each of
+    ``lam[:m]`` (squared moduli: ``hypot`` for every pair would cost a fifth of the rest)."""
+    gap = MIN_GAP * (np.sqrt(x.real ** 2 + x.imag ** 2) + scale)
+    for k in range(m):
+        d = x - lam[k]
+        if d.real ** 2 + d.imag ** 2 <= gap * gap:
+            return False
+    return True
+
+
+@njit(cache=True, parallel=True)
+def refined_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndarray,
+                        X0: np.ndarray, cm: np.ndarray, lam: np.ndarray,
+                        good: np.ndarray) -> None:
+    """The 2n eigenvalues ``lam`` (B, 2n) of symmetric networks ``M, C, K`` (B, n, n), each
+    refined by :func:`_refine` from a mode of the undamped problem, in LAPACK's layout
+    (a complex pair as :math:`\\lambda, \\bar\\lambda` with :math:`\\mathrm{Im}\\,\\lambda >
+    0` first, a real eigenvalue with imaginary part 0).
+
+    Mode ``j`` (undamped :math:`\\omega_j^2` = ``w2[b, j]``, shape ``X0[b, :, j]``, modal
+    damping :math:`c_j` = ``cm[b, j]``) starts from the roots of :math:`\\lambda^2 + c_j
+    \\lambda + \\omega_j^2 = 0` (the damped mode if the damping were proportional) and gives
+    two eigenvalues: a complex pair (refined once, the conjugate taken), or two real ones
+    (each refined, the second from the other root of the first one's Rayleigh functional; a
+    complex start that lands on the real axis, :data:`REAL_TOL`, is such a pair; a real start
+    that leaves it continues as a complex pair). ``good[b]`` is False where a start did not
+    converge or two eigenvalues came out within :data:`MIN_GAP` of each other (one found twice, or a
+    repeated eigenvalue): those designs need LAPACK's eigenvalues.
+    """
+    B, n = w2.shape
+    for b in prange(B):
+        Q = np.empty((n, n), np.complex128)
+        piv = np.empty(n, np.int64)
+        x = np.empty(n, np.complex128)
+        y = np.empty(n, np.complex128)
+        bw = bandwidth(M[b], C[b], K[b])
+        scale = 0.0
+        for j in range(n):  # the largest start's modulus
+            cj = abs(cm[b, j])
+            scale = max(scale, 0.5 * cj + np.sqrt(0.25 * cj * cj + max(w2[b, j], 0.0)))
+        good[b] = np.isfinite(scale) and scale > 0
+        m = 0
+        for j in range(n):
+            if not good[b]:
+                break
+            cj = cm[b, j]
+            disc = cj * cj - 4.0 * max(w2[b, j], 0.0)
+            if disc < 0:
+                start = (-cj + 1j * np.sqrt(-disc)) / 2.0
+                real = False
+            else:
+                start = complex((-cj + np.sqrt(disc)) / 2.0, 0.0)
+                real = True
+            for r in range(n):
+                x[r] = X0[b, r, j]
+            l1, other, code = _refine(start, x, M[b], C[b], K[b], bw, scale, real, Q, piv, y)
+            if code == _LEFT_REAL_AXIS:  # an underdamped pair after all
+                l1, other, code = _refine(l1, x, M[b], C[b], K[b], bw, scale, False, Q, piv,
+                                          y)
+                real = False
+            if code != _CONVERGED:
+                good[b] = False
+                break
+            if not real and abs(l1.imag) <= REAL_TOL * (abs(l1) + scale):
+                l1 = complex(l1.real, 0.0)  # an overdamped pair: two real eigenvalues
+                real = True
+            if not _apart(lam[b], m, l1, scale) or (
+                    not real and 2.0 * abs(l1.imag) <= MIN_GAP * (abs(l1) + scale)):
+                good[b] = False  # found before (stop at once), or a pair nearly repeated
+                break
+            if not real:
+                if l1.imag < 0:
+                    l1 = np.conj(l1)
+                lam[b, m] = l1
+                lam[b, m + 1] = np.conj(l1)
+                m += 2
+                continue
+            lam[b, m] = l1
+            m += 1
+            for r in range(n):
+                x[r] = X0[b, r, j]
+            l2, _, code = _refine(complex(other.real, 0.0), x, M[b], C[b], K[b], bw, scale,
+                                  True, Q, piv, y)
+            if code != _CONVERGED or not _apart(lam[b], m, l2, scale):
+                good[b] = False
+                break
+            lam[b, m] = l2
+            m += 1

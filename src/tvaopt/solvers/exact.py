@@ -41,7 +41,7 @@ from tvaopt.scenario import Scenario
 from tvaopt.solvers._expsum import ExpSum
 from tvaopt.solvers._forcing import Outputs, harmonic_response, harmonics, static_state
 from tvaopt.solvers._moments import EPS, transient_moments
-from tvaopt.solvers._qep import symmetric_modes
+from tvaopt.solvers._qep import refined_eigenvalues, symmetric_modes
 from tvaopt.solvers._threads import KERNEL_LOCK, thread_map, threads
 
 MAX_EIGVEC_CONDITION = 1e10
@@ -210,17 +210,68 @@ def _full_eigen(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return lam, V, _inverse(V)
 
 
+def _undamped_modes(system: LinearSystem
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Start values for :func:`tvaopt.solvers._qep.refined_eigenvalues`: the undamped modes
+    :math:`\\mathbf K\\boldsymbol\\phi = \\omega^2\\mathbf M\\boldsymbol\\phi`
+    (``np.linalg.eigh`` of :math:`\\mathbf L^{-1}\\mathbf K\\mathbf L^{-T}`, :math:`\\mathbf
+    M = \\mathbf L\\mathbf L^T`; :math:`\\mathbf L = \\mathbf M^{1/2}` for a diagonal M),
+    ``(w2 (B, n), shapes (B, n, n), modal damping (B, n), finite (B,))``; None if some M is
+    not positive definite. Designs with non-finite matrices get placeholders and
+    ``finite`` False."""
+    M, C, K = system.M, system.C, system.K
+    n = system.dof
+    eye = np.eye(n)
+    finite = np.all(np.isfinite(M) & np.isfinite(C) & np.isfinite(K), axis=(1, 2))
+    if not finite.all():
+        M = np.where(finite[:, None, None], M, eye)
+        C = np.where(finite[:, None, None], C, 0.0)
+        K = np.where(finite[:, None, None], K, eye)
+    d = np.einsum("bii->bi", M)
+    if np.all(d > 0) and np.array_equal(M, d[:, :, None] * eye):
+        li = 1.0 / np.sqrt(d)
+        Kt = K * li[:, :, None] * li[:, None, :]
+        Ct = C * li[:, :, None] * li[:, None, :]
+        Lt = None
+    else:
+        try:
+            Li = np.linalg.inv(np.linalg.cholesky(M))
+        except np.linalg.LinAlgError:
+            return None
+        Lt = np.swapaxes(Li, 1, 2)
+        Kt, Ct = Li @ K @ Lt, Li @ C @ Lt
+    parts = thread_map(np.linalg.eigh, _split(Kt))
+    w2 = np.concatenate([q[0] for q in parts])
+    P = np.concatenate([q[1] for q in parts])
+    X0 = li[:, :, None] * P if Lt is None else Lt @ P
+    cm = np.sum(P * (Ct @ P), axis=1)  # diag(P^T Ct P)
+    return w2, np.ascontiguousarray(X0), cm, finite
+
+
 def _symmetric_eigen(system: LinearSystem, A: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """As :func:`_full_eigen`, for symmetric networks: eigenvalues only (``np.linalg.eigvals``),
-    the vectors and their inverse from them (:func:`tvaopt.solvers._qep.symmetric_modes`),
-    and each design's largest backward error of an eigenpair (B,)."""
-    parts = thread_map(np.linalg.eigvals, _split(A))
-    lam = np.ascontiguousarray(np.concatenate(parts), dtype=complex)
+    """As :func:`_full_eigen`, for symmetric networks: the eigenvalues refined from the
+    undamped modes (:func:`tvaopt.solvers._qep.refined_eigenvalues`; LAPACK's
+    ``np.linalg.eigvals`` for a design where that fails), the vectors and their inverse from
+    them (:func:`tvaopt.solvers._qep.symmetric_modes`), and each design's largest backward
+    error of an eigenpair (B,)."""
+    B = A.shape[0]
+    f64 = np.ascontiguousarray
+    lam = np.empty(A.shape[:2], dtype=complex)
+    good = np.zeros(B, dtype=bool)
+    starts = _undamped_modes(system)
+    if starts is not None:
+        w2, X0, cm, finite = starts
+        with KERNEL_LOCK:
+            refined_eigenvalues(f64(system.M), f64(system.C), f64(system.K), w2, X0, cm, lam,
+                                good)
+        good &= finite
+    if not good.all():
+        bad = ~good
+        lam[bad] = np.concatenate(thread_map(np.linalg.eigvals, _split(A[bad])))
     V = np.empty(A.shape, dtype=complex)
     Vinv = np.empty(A.shape, dtype=complex)
-    back = np.empty(A.shape[0])
-    f64 = np.ascontiguousarray
+    back = np.empty(B)
     with KERNEL_LOCK:
         symmetric_modes(lam, f64(system.M), f64(system.C), f64(system.K), V, Vinv, back)
     return lam, V, Vinv, back
@@ -232,8 +283,9 @@ def eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     A design whose eigenvector matrix has a 1-norm condition number (:func:`condition`) of
     :data:`MAX_EIGVEC_CONDITION` or more is invalid; its basis is replaced by the identity.
     Networks of :data:`SYMMETRIC_MIN_DOF` or more degrees of freedom with symmetric matrices
-    take the eigenvalues alone from LAPACK and the vectors and their inverse from the
-    quadratic eigenvalue problem (:mod:`tvaopt.solvers._qep`); a design that path leaves
+    take the eigenvalues refined from their undamped modes (LAPACK's eigenvalues alone where
+    that fails) and the vectors and their inverse from the quadratic eigenvalue problem
+    (:mod:`tvaopt.solvers._qep`); a design that path leaves
     ill-conditioned, with an eigenpair's backward error above :data:`MAX_BACKWARD_ERROR`, or
     whose inverse fails the probe (:data:`MAX_PROBE_RESIDUAL`: repeated eigenvalues), is
     decomposed by ``np.linalg.eig`` and inverted instead.
