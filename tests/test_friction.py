@@ -247,3 +247,25 @@ def test_centrifugal_friction_takes_the_speed_of_its_geared_inertia(solver):
         np.testing.assert_allclose(got["std_Tg"], want["std_Tg"], rtol=1e-6)
         np.testing.assert_allclose(got["mean_Ta"], want["mean_Ta"],
                                    atol=1e-6 * want["std_Ta"][0, 0])
+
+
+def test_friction_beside_a_pendulum_starts_at_its_static_twist_in_both_integrators():
+    """A friction slider's state comes after the angles and rates of the inertias and of the
+    pendulums (2 (n_inertias + n_pendulums) of them): in a network with both, its slider on
+    the coupling that carries the mean torque (so its static twist is not 0), the compiled
+    integrator (its own start) and solve_ivp (the Python right-hand side and start) give the
+    same motion from t = 0."""
+    net = _geared_absorber({})
+    net["couplings"][0] |= {"kind": "friction", "friction": 40.0, "slip": 0.02}
+    net["pendulums"] = [{"name": "pd", "on": "p", "mass": 0.5, "order": 3.0, "r": 0.02,
+                         "c": 0.01, "count": 4}]
+    model = from_dict(net)
+    t = np.linspace(0.0, 0.1, 101)
+    d = {"ka": 3000.0}
+    ref = simulate(model, d, 1200, solver="ivp", t=t, method="DOP853", rtol=1e-10,
+                   atol=1e-12)
+    got = simulate(model, d, 1200, solver="compiled", t=t, rtol=1e-10, atol=1e-12)
+    assert abs(ref["twist_T1"][0]) > 1e-3  # the slider starts twisted
+    np.testing.assert_allclose(got.x, ref.x, atol=1e-8)
+    np.testing.assert_allclose(got.v, ref.v, atol=1e-6)
+    np.testing.assert_allclose(got["T1"], ref["T1"], atol=1e-6 * np.abs(ref["T1"]).max())

@@ -429,3 +429,20 @@ def test_describe_lists_each_coupling_element_under_its_coupling():
     assert "linear + two_stage" in lines[i]
     assert lines[i + 1] == ("             two_stage: k2 = k2 = 40000 [N m/rad], "
                             "theta1 = theta1 = 0.03 [rad]")
+
+
+def test_a_gear_stage_listed_from_its_output_side_multiplies_the_speed():
+    """``between = [a, b]`` with ratio n means omega_b = omega_a / n whichever side the
+    engine is on: a stage listed from its output side (a downstream of b) turns a at n times
+    b's speed, and the drive behind it at that speed too."""
+    model = tvaopt.model.from_dict({
+        "name": "reversed", "engine": "e",
+        "inertias": [{"name": "e", "J": 1.0}, {"name": "g", "J": 0.2}],
+        "couplings": [{"name": "T1", "between": ["g", "e"], "k": 2e4, "c": 5.0,
+                       "ratio": 2.5},
+                      {"name": "Tg", "between": ["g", "drive"], "k": 1e5, "c": 1.0}]})
+    s = model.speed_factors(model.resolve({}))
+    assert float(s["e"][0]) == 1.0 and float(s["g"][0]) == 2.5 and float(s["drive"][0]) == 2.5
+    w = 1200 * np.pi / 30
+    sim = tvaopt.simulate(model, {}, 1200, solver="exact", t=np.linspace(0, 0.01, 3))
+    np.testing.assert_allclose(sim.mean_speeds, [w, 2.5 * w], rtol=1e-15)

@@ -229,3 +229,24 @@ def test_absolute_and_relative_scatter_by_hand():
     assert draws["kv"].mean() == pytest.approx(1e5, abs=50.0)
     assert draws["kv"].std() == pytest.approx(2000.0, rel=0.03)
     assert draws["k1"].std() == pytest.approx(0.05 * 12732, rel=0.03)
+
+
+@pytest.mark.parametrize("p", [0.95, 0.05, 0.5])
+def test_cornish_fisher_quantile_by_hand(p):
+    """The quantile of ln F from its first four cumulants, the expansion typed out here
+    (Cornish-Fisher to the order of the kurtosis): skewness and excess kurtosis each move it,
+    and a zero variance leaves exp(mean)."""
+    from scipy.special import ndtri
+
+    from tvaopt.problems.robust import _quantile
+    k1, k2, k3, k4 = 0.3, 0.04, 0.002, 0.0003
+    z = float(ndtri(p))
+    sd = k2 ** 0.5
+    g1, g2 = k3 / sd ** 3, k4 / sd ** 4
+    w = z + (z**2 - 1) * g1 / 6 + (z**3 - 3 * z) * g2 / 24 - (2 * z**3 - 5 * z) * g1**2 / 36
+    got = _quantile(np.array([[k1], [k2], [k3], [k4]]), p)
+    assert got[0] == pytest.approx(np.exp(k1 + sd * w), rel=1e-14)
+    no_kurtosis = _quantile(np.array([[k1], [k2], [k3], [0.0]]), p)
+    assert abs(no_kurtosis[0] / got[0] - 1) > 1e-5 or abs(z**3 - 3 * z) < 1e-12
+    assert _quantile(np.array([[k1], [0.0], [k3], [k4]]), p)[0] == pytest.approx(np.exp(k1),
+                                                                                  rel=1e-15)
