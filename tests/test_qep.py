@@ -364,3 +364,20 @@ def test_undamped_modes_of_a_non_diagonal_mass_matrix_and_of_bad_designs():
     M = system.M.copy()
     M[0, 2, 2] = -1.0
     assert exact._undamped_modes(dataclasses.replace(system, M=M)) is None
+
+
+def test_the_functional_roots_have_no_cancellation():
+    """a x^2 + b x + c = 0 by q = -(b + sign sqrt(b^2 - 4ac)) / 2, roots q/a and c/q: both
+    roots to rounding where the textbook formula loses the small one entirely (b^2 >> 4ac),
+    for real and complex coefficients, and a double root at 0."""
+    from tvaopt.solvers._qep import _roots
+    for a, b, c, want in ((1.0, 1e8, 1.0, (-1e8, -1e-8)), (2.0, -3e9, 4.0, (1.5e9, 4.0 / 3e9)),
+                          (1.0, 2.0 + 1e7j, 3.0, None), (1.0, 0.0, 4.0, (2j, -2j))):
+        r = _roots(complex(a), complex(b), complex(c))
+        for x in r:  # each is a root to rounding
+            assert abs(a * x * x + b * x + c) <= 1e-15 * max(abs(b * x), abs(c), abs(a * x * x))
+        if want is not None:
+            for w in want:
+                assert min(abs(x - w) for x in r) <= 1e-15 * abs(w)
+        assert r[0] * r[1] == pytest.approx(c / a, rel=1e-14)  # product of the roots
+    assert _roots(1.0 + 0j, 0j, 0j) == (0j, 0j)
