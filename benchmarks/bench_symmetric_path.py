@@ -10,9 +10,10 @@ interleaved, and the largest relative difference of the measures; then the probe
 (``exact.inverse_residual``), the basis condition and the largest eigenpair backward error of
 the symmetric path for those chains,
 heavily damped chains, the truck driveline and three identical tuned masses; then the
-eigenvalue stage alone (100 designs, 1 thread): the refined eigenvalues (undamped modes by
-``np.linalg.eigh``, then ``_qep.refined_eigenvalues``) against LAPACK's ``np.linalg.eigvals``
-of the state matrix, with the share of designs sent to LAPACK and the largest difference.
+eigenvalue stage alone (100 designs, 1 thread): ``exact.symmetric_eigenvalues`` (undamped
+modes by ``np.linalg.eigh``, then ``_qep.refined_eigenvalues``, LAPACK where that fails)
+against LAPACK's ``np.linalg.eigvals`` of the state matrix, with the share of designs sent to
+LAPACK and the largest difference.
 """
 
 from __future__ import annotations
@@ -86,16 +87,8 @@ def probes() -> None:
               f"backward error {back.max():.1e}  (LAPACK's inverse: probe {full.max():.1e})")
 
 
-def _refined_eigenvalues(s, A: np.ndarray, lam: np.ndarray, good: np.ndarray) -> None:
-    """The symmetric path's eigenvalues, as ``exact._symmetric_eigen`` takes them."""
-    from tvaopt.solvers._qep import refined_eigenvalues
-    w2, X0, cm, _ = exact._undamped_modes(s)
-    refined_eigenvalues(s.M, s.C, s.K, w2, X0, cm, lam, good)
-    if not good.all():
-        lam[~good] = np.linalg.eigvals(A[~good])
-
-
 def eigenvalue_stage(repeats: int) -> None:
+    from tvaopt.solvers._qep import refined_eigenvalues
     rng = np.random.default_rng(2024)
     items = [(n, m, d) for n, m, d, _ in cases(100, rng)[2:]]
     p = tvaopt.load_problem("truck_driveline", speed=1200)
@@ -108,17 +101,19 @@ def eigenvalue_stage(repeats: int) -> None:
     for name, model, d in items:
         s = model.assemble(d)
         A = s.state_matrix()
-        lam = np.empty(A.shape[:2], complex)
-        good = np.zeros(s.batch, dtype=bool)
-
         t = {"refined": np.inf, "lapack": np.inf}
         for _ in range(repeats):
             t0 = time.perf_counter()
-            _refined_eigenvalues(s, A, lam, good)
+            lam = exact.symmetric_eigenvalues(s, A)
             t["refined"] = min(t["refined"], (time.perf_counter() - t0) / s.batch)
             t0 = time.perf_counter()
             np.linalg.eigvals(A)
             t["lapack"] = min(t["lapack"], (time.perf_counter() - t0) / s.batch)
+        good = np.zeros(s.batch, dtype=bool)  # which designs the refinement kept
+        if np.any(s.drive_k != 0):
+            w2, X0, cm, _ = exact._undamped_modes(s)
+            refined_eigenvalues(s.M, s.C, s.K, w2, X0, cm, np.empty(A.shape[:2], complex),
+                                good)
         ref = np.linalg.eigvals(A)
         dif = max(float(np.max(np.abs(np.sort(lam[b]) - np.sort(ref[b])))
                         / np.abs(ref[b]).max()) for b in range(s.batch))

@@ -291,6 +291,10 @@ REFINED_CASES = {
     "heavily damped chain of 16": lambda: (from_dict(chain(16)),
                                            chain_designs(16, 40, 12, c_max=500.0)),
     "repeated pair": lambda: (from_dict(triplet_absorbers()), {}),
+    # overdamped modes the refinement keeps: real starts (modal damping ratio 1 to 2), complex
+    # starts that land on the real axis, real starts that leave it
+    "moderately overdamped chain": lambda: (from_dict(chain(4)),
+                                            chain_designs(4, 200, 31, c_max=200.0)),
 }
 
 
@@ -309,16 +313,18 @@ def test_refined_eigenvalues_are_lapacks_in_its_layout_or_flagged(case):
     the largest), conjugate pairs adjacent with the positive imaginary part first and real
     ones exactly real; or the design is flagged for LAPACK. The modal starts are poor for
     heavy, non-proportional damping: those chains may be flagged in every design; the
-    repeated pair must be."""
+    repeated pair and the networks with a rigid-body mode (on a road load) must be."""
     model, d = REFINED_CASES[case]()
     system = model.assemble(d)
     lam, good = _refine(system)
     ref = np.linalg.eigvals(system.state_matrix())
-    if case == "repeated pair":
-        assert not good.any()  # one pair found twice: LAPACK's eigenvalues
+    if case in ("repeated pair", "road-load chain", "truck driveline"):
+        assert not good.any()  # one pair found twice, or an eigenvalue 0: LAPACK's
         return
     if "damped" not in case:
         assert good.mean() >= 0.5, good
+    if case == "moderately overdamped chain":
+        assert np.sum(good & np.any(lam.imag == 0, axis=1)) >= 20  # real pairs kept
     for b in np.flatnonzero(good):
         tol = 1e-12 * np.abs(ref[b]).max()
         left = list(ref[b])

@@ -239,16 +239,36 @@ sends its design to LAPACK's eigenvalues (median 2 steps for the chains of
 ``benchmarks/bench_kernels.py``)."""
 REFINE_TOL = 1e-7
 """:func:`_refine` has converged when a step moves the eigenvalue by at most this times
-:math:`|\\lambda| + \\lambda_s`, :math:`\\lambda_s` the largest start's modulus (the
-network's frequency scale: an absolute floor for eigenvalues near 0, a rigid-body mode's).
-The iteration converges at least quadratically near a simple eigenvalue, so after a step
-that small the error is of the order of its square, 1e-14; each pair's backward error is
-checked afterwards in any case (:data:`tvaopt.solvers.exact.MAX_BACKWARD_ERROR`), and
-``tests/test_qep.py`` checks the eigenvalues against LAPACK's to 1e-12."""
+:math:`|\\lambda|`, plus :data:`REFINE_FLOOR`. The iteration converges at least
+quadratically near a simple eigenvalue, so after a step that small the error is of the order
+of its square, 1e-14 (relative); each pair's backward error is checked afterwards in any case
+(:data:`tvaopt.solvers.exact.MAX_BACKWARD_ERROR`), and ``tests/test_qep.py`` checks the
+eigenvalues against LAPACK's to 1e-12 of the largest."""
+REFINE_FLOOR = 1e-13
+"""The absolute part of the convergence test, times :math:`\\lambda_s` (the largest start's
+modulus, the network's frequency scale): for an eigenvalue near 0 (a rigid-body mode), whose
+value is rounding noise of about :math:`\\epsilon\\|\\mathbf K\\| / \\|\\mathbf C\\|`.
+Relative to :math:`|\\lambda| + \\lambda_s` alone (1e-7) the truck driveline's pair 0 and
+-4e-3 1/s stopped early enough to raise its basis's probe residual from 1.6e-9 to 2.3e-8
+(``benchmarks/bench_symmetric_path.py``), past :data:`tvaopt.solvers.exact.MAX_PROBE_RESIDUAL`."""
 REAL_TOL = 1e-10
 """A complex start that converges to an imaginary part of at most this times
 :math:`|\\lambda| + \\lambda_s` has found a real eigenvalue (an overdamped mode: the other
 real one is refined from the modal estimate of the pair's sum)."""
+RIGID_RATIO = 1e-10
+"""A design whose smallest undamped :math:`\\omega^2` is at most this times its largest has a
+rigid-body mode (a driveline on a road load: an eigenvalue 0 and a slow one beside it) and
+takes LAPACK's eigenvalues: near 0 the Rayleigh functional's :math:`\\mathbf x^T\\mathbf
+K\\mathbf x` cancels to about :math:`\\epsilon\\|\\mathbf K\\|`, which left the truck
+driveline's slow eigenvalue (-4e-3 1/s) off by 2e-9 (5e-7 relative) and its basis's probe
+residual at up to 4.8e-8 against LAPACK's 1.8e-9 (100 designs): past
+:data:`tvaopt.solvers.exact.MAX_PROBE_RESIDUAL`, i.e. the full decomposition for 60 of them."""
+ZETA_MAX = 2.0
+"""A design with a mode whose modal damping ratio :math:`c_j / (2\\omega_j)` exceeds this
+takes LAPACK's eigenvalues without an attempt: the undamped modes are poor starts under heavy,
+non-proportional damping (of 100 chains of 16 damped up to 500 N m s/rad, 95% have such a
+mode and every refinement of theirs failed, ``benchmarks/bench_symmetric_path.py``'s
+heavily damped case; none of the benchmark's chains of 8 and 16, damped up to 50, has)."""
 MIN_GAP = 1e-8
 """Two eigenvalues of one design closer than this times :math:`|\\lambda| + \\lambda_s`
 are taken as one found twice (or a repeated pair): the design takes LAPACK's eigenvalues."""
@@ -288,7 +308,8 @@ def _refine(lam: complex, x: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.nda
 
     Returns the eigenvalue, the functional's other root at the last vector (for a real pair
     of a proportionally damped mode, the other eigenvalue) and ``_CONVERGED``
-    (:data:`REFINE_TOL`, with ``scale`` the :math:`\\lambda_s` there), ``_FAILED`` (not within
+    (:data:`REFINE_TOL`, :data:`REFINE_FLOOR`, with ``scale`` the :math:`\\lambda_s` there),
+    ``_FAILED`` (not within
     :data:`MAX_REFINE_STEPS`, or a non-finite step), or, for a ``real`` start (real
     arithmetic), ``_LEFT_REAL_AXIS`` with the functional's complex root of positive
     imaginary part when its roots are no longer real.
@@ -330,7 +351,7 @@ def _refine(lam: complex, x: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.nda
         lam = new
         if not np.isfinite(step):
             return lam, other, _FAILED
-        if step <= REFINE_TOL * (abs(lam) + scale):
+        if step <= REFINE_TOL * abs(lam) + REFINE_FLOOR * scale:
             return lam, other, _CONVERGED
     return lam, lam, _FAILED
 
@@ -362,9 +383,11 @@ def refined_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndar
     two eigenvalues: a complex pair (refined once, the conjugate taken), or two real ones
     (each refined, the second from the other root of the first one's Rayleigh functional; a
     complex start that lands on the real axis, :data:`REAL_TOL`, is such a pair; a real start
-    that leaves it continues as a complex pair). ``good[b]`` is False where a start did not
-    converge or two eigenvalues came out within :data:`MIN_GAP` of each other (one found twice, or a
-    repeated eigenvalue): those designs need LAPACK's eigenvalues.
+    that leaves it continues as a complex pair). ``good[b]`` is False for a design with a
+    rigid-body mode (:data:`RIGID_RATIO`) or a heavily damped one (:data:`ZETA_MAX`), where a
+    start did not converge, or where two
+    eigenvalues came out within :data:`MIN_GAP` of each other (one found twice, or a repeated
+    eigenvalue): those designs need LAPACK's eigenvalues.
     """
     B, n = w2.shape
     for b in prange(B):
@@ -374,10 +397,15 @@ def refined_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndar
         y = np.empty(n, np.complex128)
         bw = bandwidth(M[b], C[b], K[b])
         scale = 0.0
+        wmin, wmax = np.inf, 0.0
+        heavy = False
         for j in range(n):  # the largest start's modulus
             cj = abs(cm[b, j])
             scale = max(scale, 0.5 * cj + np.sqrt(0.25 * cj * cj + max(w2[b, j], 0.0)))
-        good[b] = np.isfinite(scale) and scale > 0
+            wmin, wmax = min(wmin, w2[b, j]), max(wmax, w2[b, j])
+            heavy = heavy or cj > 2.0 * ZETA_MAX * np.sqrt(max(w2[b, j], 0.0))
+        good[b] = (np.isfinite(scale) and scale > 0 and wmin > RIGID_RATIO * wmax
+                   and not heavy)
         m = 0
         for j in range(n):
             if not good[b]:

@@ -248,20 +248,18 @@ def _undamped_modes(system: LinearSystem
     return w2, np.ascontiguousarray(X0), cm, finite
 
 
-def _symmetric_eigen(system: LinearSystem, A: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """As :func:`_full_eigen`, for symmetric networks: the eigenvalues refined from the
-    undamped modes (:func:`tvaopt.solvers._qep.refined_eigenvalues`; LAPACK's
-    ``np.linalg.eigvals`` for a design where that fails), the vectors and their inverse from
-    them (:func:`tvaopt.solvers._qep.symmetric_modes`), and each design's largest backward
-    error of an eigenpair (B,)."""
-    B = A.shape[0]
-    f64 = np.ascontiguousarray
+def symmetric_eigenvalues(system: LinearSystem, A: np.ndarray) -> np.ndarray:
+    """Eigenvalues (B, 2n) of symmetric networks in LAPACK's layout: refined from the undamped
+    modes (:func:`tvaopt.solvers._qep.refined_eigenvalues`), LAPACK's ``np.linalg.eigvals`` of
+    the state matrices ``A`` for a design where that fails or that has a rigid-body mode."""
     lam = np.empty(A.shape[:2], dtype=complex)
-    good = np.zeros(B, dtype=bool)
-    starts = _undamped_modes(system)
+    good = np.zeros(A.shape[0], dtype=bool)
+    # no spring to the drive in any design: a rigid-body mode in each, which the refinement
+    # leaves to LAPACK (_qep.RIGID_RATIO); skip the undamped modes then
+    starts = _undamped_modes(system) if np.any(system.drive_k != 0) else None
     if starts is not None:
         w2, X0, cm, finite = starts
+        f64 = np.ascontiguousarray
         with KERNEL_LOCK:
             refined_eigenvalues(f64(system.M), f64(system.C), f64(system.K), w2, X0, cm, lam,
                                 good)
@@ -269,9 +267,20 @@ def _symmetric_eigen(system: LinearSystem, A: np.ndarray
     if not good.all():
         bad = ~good
         lam[bad] = np.concatenate(thread_map(np.linalg.eigvals, _split(A[bad])))
+    return lam
+
+
+def _symmetric_eigen(system: LinearSystem, A: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """As :func:`_full_eigen`, for symmetric networks: the eigenvalues
+    (:func:`symmetric_eigenvalues`), the vectors and their inverse from them
+    (:func:`tvaopt.solvers._qep.symmetric_modes`), and each design's largest backward error
+    of an eigenpair (B,)."""
+    lam = symmetric_eigenvalues(system, A)
     V = np.empty(A.shape, dtype=complex)
     Vinv = np.empty(A.shape, dtype=complex)
-    back = np.empty(B)
+    back = np.empty(A.shape[0])
+    f64 = np.ascontiguousarray
     with KERNEL_LOCK:
         symmetric_modes(lam, f64(system.M), f64(system.C), f64(system.K), V, Vinv, back)
     return lam, V, Vinv, back
