@@ -246,22 +246,20 @@ of its square, 1e-14 (relative); each pair's backward error is checked afterward
 eigenvalues against LAPACK's to 1e-12 of the largest."""
 REFINE_FLOOR = 1e-13
 """The absolute part of the convergence test, times :math:`\\lambda_s` (the largest start's
-modulus, the network's frequency scale): for an eigenvalue near 0 (a rigid-body mode), whose
-value is rounding noise of about :math:`\\epsilon\\|\\mathbf K\\| / \\|\\mathbf C\\|`.
-Relative to :math:`|\\lambda| + \\lambda_s` alone (1e-7) the truck driveline's pair 0 and
--4e-3 1/s stopped early enough to raise its basis's probe residual from 1.6e-9 to 2.3e-8
-(``benchmarks/bench_symmetric_path.py``), past :data:`tvaopt.solvers.exact.MAX_PROBE_RESIDUAL`."""
+modulus, the network's frequency scale): for an eigenvalue near 0, whose steps end in rounding
+noise; small against the relative part for every eigenvalue above 1e-6 :math:`\\lambda_s`."""
 REAL_TOL = 1e-10
 """A complex start that converges to an imaginary part of at most this times
 :math:`|\\lambda| + \\lambda_s` has found a real eigenvalue (an overdamped mode: the other
-real one is refined from the modal estimate of the pair's sum)."""
+real one is refined from the other root of the Rayleigh functional at its vector)."""
 RIGID_RATIO = 1e-10
 """A design whose smallest undamped :math:`\\omega^2` is at most this times its largest has a
 rigid-body mode (a driveline on a road load: an eigenvalue 0 and a slow one beside it) and
 takes LAPACK's eigenvalues: near 0 the Rayleigh functional's :math:`\\mathbf x^T\\mathbf
 K\\mathbf x` cancels to about :math:`\\epsilon\\|\\mathbf K\\|`, which left the truck
 driveline's slow eigenvalue (-4e-3 1/s) off by 2e-9 (5e-7 relative) and its basis's probe
-residual at up to 4.8e-8 against LAPACK's 1.8e-9 (100 designs): past
+residual at up to 4.8e-8 against 1.8e-9 with LAPACK's eigenvalues (100 designs of
+``benchmarks/bench_symmetric_path.py``, measured before this rule): past
 :data:`tvaopt.solvers.exact.MAX_PROBE_RESIDUAL`, i.e. the full decomposition for 60 of them."""
 ZETA_MAX = 2.0
 """A design with a mode whose modal damping ratio :math:`c_j / (2\\omega_j)` exceeds this
