@@ -232,11 +232,9 @@ def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray
                 Vinv[b, j, i] /= norm
 
 
-
 MAX_REFINE_STEPS = 30
 """Most steps of :func:`_refine` for one eigenvalue; a start that has not converged by then
-sends its design to LAPACK's eigenvalues (median 2 steps for the chains of
-``benchmarks/bench_kernels.py``)."""
+sends its design to LAPACK's eigenvalues."""
 REFINE_TOL = 1e-7
 """:func:`_refine` has converged when a step moves the eigenvalue by at most this times
 :math:`|\\lambda|`, plus :data:`REFINE_FLOOR`. The iteration converges at least
