@@ -325,6 +325,9 @@ def test_refined_eigenvalues_are_lapacks_in_its_layout_or_flagged(case):
         assert good.mean() >= 0.5, good
     if case == "moderately overdamped chain":
         assert np.sum(good & np.any(lam.imag == 0, axis=1)) >= 20  # real pairs kept
+        # complex starts that land on the real axis with |Im| up to 1e-12 (REAL_TOL of
+        # |lambda| + lambda_s, not of 1): kept as two real eigenvalues
+        assert good[[109, 125, 173]].all()
     for b in np.flatnonzero(good):
         tol = 1e-12 * np.abs(ref[b]).max()
         left = list(ref[b])
