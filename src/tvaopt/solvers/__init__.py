@@ -50,6 +50,19 @@ def _closed_form(solver: str, scenario: Scenario):
     return exact
 
 
+def assemble_for_speeds(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray
+                        ) -> tuple[Any, np.ndarray]:
+    """The linear system of ``params`` for engine speeds ``omega`` (S,) [rad/s], and the
+    speeds in the layout the closed-form solvers take: ``(1, S)`` for a network whose matrices
+    do not depend on the speed, else ``(B*S, 1)`` (pendulums: one row per design and speed,
+    rows b*S + s)."""
+    if not model.speed_dependent:
+        return model.assemble(params), omega[None, :]
+    system = model.assemble(params, omega)
+    assert system.omega is not None
+    return system, system.omega[:, None]
+
+
 def _closed_form_statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
                             scenario: Scenario, signals: list[str], extrema: bool, solver: str
                             ) -> tuple[dict[str, np.ndarray], np.ndarray]:
@@ -63,15 +76,9 @@ def _closed_form_statistics(model: Drivetrain, params: Mapping[str, Any], omega:
     # Designs far outside any bounds can overflow (matrices, eigenvectors): such a design
     # gets non-finite numbers, which the mask below turns into a failed design.
     with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
-        if not model.speed_dependent:
-            system = model.assemble(params)
-            stats, ok = mod.statistics(system, omega[None, :], scenario,
-                                       system.signal_rows(signals), extrema)
-        else:
-            system = model.assemble(params, omega)
-            assert system.omega is not None
-            stats, ok = mod.statistics(system, system.omega[:, None], scenario,
-                                       system.signal_rows(signals), extrema)
+        system, w = assemble_for_speeds(model, params, omega)
+        stats, ok = mod.statistics(system, w, scenario, system.signal_rows(signals), extrema)
+        if model.speed_dependent:
             B, S = system.batch // omega.size, omega.size
             stats = {k: v.reshape(B, S, -1) for k, v in stats.items()}
             ok = ok.reshape(B, S).all(axis=1)

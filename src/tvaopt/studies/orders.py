@@ -32,7 +32,7 @@ from tvaopt.errors import InputError
 from tvaopt.model.couplings import DRIVE
 from tvaopt.model.excitation import check_speeds, rpm_to_rad_s
 from tvaopt.scenario import Scenario
-from tvaopt.solvers import steady
+from tvaopt.solvers import assemble_for_speeds, steady
 
 __all__ = ["ACC_SIGNAL", "OrderResult", "base_order", "isolation_inertias", "order_amplitudes"]
 
@@ -147,22 +147,16 @@ def order_amplitudes(model: Any, params: Mapping[str, float], speeds_rpm: Sequen
     if next(iter(p.values())).shape[0] != 1:
         raise InputError("params", "a batch", "one design for the order analysis")
     acc_signal = {i: ACC_SIGNAL.format(i) for i in inertias}
+    known = set(model.signal_names)
     for i, name in acc_signal.items():
-        if name not in model.signal_names:
+        if name not in known:
             raise InputError("inertias", i, "names of the model's inertias: "
                              + ", ".join(model.inertia_names))
     wanted = list(dict.fromkeys([*signals, *acc_signal.values()]))
     canon = [model.canonical_signal(s) for s in wanted]
     omega = rpm_to_rad_s(speeds)
     S = speeds.size
-    # all speeds at once: a speed-dependent network (pendulums) has one row per speed
-    if model.speed_dependent:
-        system = model.assemble(p, omega)
-        assert system.omega is not None
-        w = system.omega[:, None]
-    else:
-        system = model.assemble(p)
-        w = omega[None, :]
+    system, w = assemble_for_speeds(model, p, omega)  # all speeds at once
     sig = steady.period_samples(system, w, scenario, system.signal_rows(canon), g, n)
     sig = sig.reshape(S, len(canon), n + 1)
     sig_out = {s: np.empty((S, k.size)) for s in signals}
