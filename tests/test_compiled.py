@@ -15,6 +15,7 @@ from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
 from tvaopt.errors import FAILED_OBJECTIVE, InputError, SimulationError
 from tvaopt.model import Coupling, Drivetrain, dmf, dmf_tmd, dmf_two_stage
 from tvaopt.solvers import _dopri, compiled, evaluate, simulate
+from tvaopt.solvers.compiled import probes
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
 STD_PTP = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_Tf", "std_twist", "ptp_twist"]
@@ -195,7 +196,7 @@ def _two_stage_state():
     """The compiled right-hand side of ``dmf_two_stage`` at 900 rpm as a Python function of
     (t, z), its static start, and the arguments the integrator's functions take."""
     from tvaopt.scenario import Scenario
-    from tvaopt.solvers._compiled_rhs import NI, NPD, NST, W_SIZE, pack, rhs
+    from tvaopt.solvers._compiled_rhs import NI, NPD, NST, W_SIZE, pack
     from tvaopt.solvers._network import encode, signal_codes
     from tvaopt.solvers._rhs import NetworkRHS
     model = dmf_two_stage()
@@ -210,12 +211,12 @@ def _two_stage_state():
     # solver's own start for a call from Python would take most of this test's time)
     z[:nsys] = NetworkRHS(model, encode(model, p), p, omega, Scenario(), ["Tg"]).z0
     y0, sig = np.empty(1), np.empty(1)
-    rhs(0.0, z, omega, iv, row, sc, w, np.empty(ns), 0, y0)
+    probes().rhs(0.0, z, omega, iv, row, sc, w, np.empty(ns), 0, y0)
     args = (omega, iv, row, sc, w, y0, sig, nsys, 1)
 
     def fun(t, y):
         out = np.empty(ns)
-        _dopri.f(t, np.array(y, dtype=float), out, 0, *args)
+        probes().f(t, np.array(y, dtype=float), out, 0, *args)
         return out
 
     return fun, z, args
@@ -234,7 +235,7 @@ def test_first_step_is_scipys_select_initial_step():
         f0 = fun(t0, state)
         for rtol, atol, max_step in ((1e-5, 1e-5, np.inf), (1e-9, 1e-11, np.inf),
                                      (1e-9, 1e-11, 1e-5), (1e-3, 1e-9, np.inf)):
-            mine = _dopri.initial_step(t0, state.copy(), f0, 0.6, max_step, rtol, atol,
+            mine = probes().initial_step(t0, state.copy(), f0, 0.6, max_step, rtol, atol,
                                        np.empty(ns), np.empty(ns), *args)
             ref = select_initial_step(fun, t0, state, 0.6, max_step, f0, 1, 4, rtol, atol)
             assert mine == pytest.approx(ref, rel=1e-12)
@@ -252,7 +253,7 @@ def test_a_step_below_the_smallest_is_raised_to_it_and_taken_as_scipy_does():
     ns = z.size
     K = np.empty(7 * ns)
     K[:ns] = fun(t, z)
-    status, t_new, _ = _dopri.step(t, 0.6, z.copy(), K, np.empty(ns), 1e-30, 1e-5, 1e-5,
+    status, t_new, _ = probes().step(t, 0.6, z.copy(), K, np.empty(ns), 1e-30, 1e-5, 1e-5,
                                    np.inf, *args)
     assert ref.status == "running" and status == _dopri.OK
     assert t_new == ref.t == t + 10 * (np.nextafter(t, np.inf) - t)

@@ -169,8 +169,9 @@ def test_static_start_tangent_is_the_derivative_of_the_static_forces():
     second stage and against a stop of the arc-spring DMF (with friction, which must not
     act at rest), and on the truck driveline (gear ratios, road load)."""
     import tvaopt
-    from tvaopt.solvers._compiled_rhs import NI, W_SIZE, _static_residual, _tangent, pack
+    from tvaopt.solvers._compiled_rhs import NI, W_SIZE, pack
     from tvaopt.solvers._network import encode, signal_codes
+    from tvaopt.solvers.compiled import probes
     arc = {**STOP_DESIGN, "T_fr": 40.0, "slip": 2e-4, "theta1": 0.035, "k2": 40000.0,
            "theta_stop": 0.07, "k_stop": 1e6}
     truck = tvaopt.load_problem("truck_driveline", speed=900)
@@ -185,7 +186,7 @@ def test_static_start_tangent_is_the_derivative_of_the_static_forces():
         row, omega, ni = np.ascontiguousarray(fv[0]), 2 * np.pi * 900 / 60, int(iv[NI])
         x = (np.linspace(0.0, 0.02, ni) if x0 is None else np.array(x0, dtype=float))
         w = np.empty(iv[W_SIZE])
-        jac = _tangent(x, omega, iv, row, w)
+        jac = probes().tangent(x, omega, iv, row, w)
         fd = np.empty((ni, ni))
         for j in range(ni):
             h = 1e-7
@@ -193,8 +194,8 @@ def test_static_start_tangent_is_the_derivative_of_the_static_forces():
             xp[j] += h
             xm[j] -= h
             rp, rm = np.empty(ni), np.empty(ni)
-            _static_residual(xp, omega, iv, row, sc, w, rp)
-            _static_residual(xm, omega, iv, row, sc, w, rm)
+            probes().static_residual(xp, omega, iv, row, sc, w, rp)
+            probes().static_residual(xm, omega, iv, row, sc, w, rm)
             fd[:, j] = (rp - rm) / (2 * h)
         np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(fd)))
 

@@ -140,3 +140,40 @@ def test_agemoea2_without_numba_says_what_is_missing():
 @pytest.mark.skipif(not HAS_NUMBA, reason="AGE-MOEA-II needs numba")
 def test_agemoea2_with_numba():
     assert make_algorithm("agemoea2", 2, pop_size=20).pop_size == 20
+
+
+
+@pytest.mark.skipif(not HAS_NUMBA, reason="needs numba")
+def test_numba_functions_compiled_without_a_cache_get_one(tmp_path, monkeypatch):
+    """``cache_numba_functions`` (used on pymoo's AGE-MOEA helpers) turns numba's on-disk
+    cache on for a module's uncached jitted functions and its classes' jitted static
+    methods, leaves cached ones and plain functions alone, and a second call finds nothing
+    left to do; the module loaded anew (a new process's view) then loads the function from
+    the cache instead of compiling it."""
+    import importlib
+    import sys
+
+    from tvaopt.compare.algorithms import cache_numba_functions
+    (tmp_path / "uncached_mod.py").write_text(
+        "from numba import njit\n"
+        "@njit\n"
+        "def twice(x):\n    return 2.0 * x\n"
+        "@njit(cache=True)\n"
+        "def cached(x):\n    return x\n"
+        "def plain(x):\n    return x\n"
+        "class Holder:\n"
+        "    @staticmethod\n"
+        "    @njit\n"
+        "    def thrice(x):\n        return 3.0 * x\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delitem(sys.modules, "uncached_mod", raising=False)
+    stats = []
+    for _ in range(2):
+        m = importlib.import_module("uncached_mod")
+        assert sorted(cache_numba_functions(m)) == ["Holder.thrice", "twice"]
+        assert cache_numba_functions(m) == []
+        assert (m.twice(2.0), m.Holder.thrice(2.0)) == (4.0, 6.0)
+        stats.append((len(m.twice.stats.cache_hits), len(m.twice.stats.cache_misses)))
+        del sys.modules["uncached_mod"]
+    assert stats == [(0, 1), (1, 0)]  # compiled the first time, then loaded from the cache
+    assert list((tmp_path / "__pycache__").glob("uncached_mod.twice-*.nbi"))

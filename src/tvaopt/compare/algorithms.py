@@ -58,11 +58,44 @@ PAPER_GA_N_EVALS = PAPER_GA_POP_SIZE * PAPER_GA_GENERATIONS
 
 def _load_agemoea2() -> type:
     try:
-        from pymoo.algorithms.moo.age2 import AGEMOEA2
+        from pymoo.algorithms.moo import age, age2
     except Exception as exc:  # pymoo raises a bare Exception when numba is missing
         raise ImportError("algorithm 'agemoea2' needs numba, which is not installed "
                           "(pip install numba); pymoo says: " + str(exc)) from exc
-    return AGEMOEA2
+    cache_numba_functions(age, age2)
+    return age2.AGEMOEA2
+
+
+def cache_numba_functions(*modules: Any) -> list[str]:
+    """Turn on numba's on-disk cache for the jitted functions of ``modules`` (and their
+    classes' static methods) that were compiled without it.
+
+    pymoo's AGE-MOEA(-II) survival compiles its numba helpers anew in every process (about
+    8 s here, on the first generation of every run in a new worker); cached, a later process
+    loads them. The cache is numba's own, keyed on the source file's stamp and each
+    function's bytecode, so a pymoo upgrade recompiles; where no cache folder is writable
+    (numba's locators: beside the source, then the user's cache) a function is left as it
+    was. Returns the names of the functions whose caching was turned on.
+    """
+    from numba.core.registry import CPUDispatcher
+
+    found: list[tuple[str, Any]] = []
+    for module in modules:
+        for name, obj in vars(module).items():
+            if isinstance(obj, type) and obj.__module__ == module.__name__:
+                found += [(f"{name}.{k}", v.__func__) for k, v in vars(obj).items()
+                          if isinstance(v, staticmethod)]
+            else:
+                found.append((name, obj))
+    out = []
+    for name, obj in found:
+        if isinstance(obj, CPUDispatcher) and obj._cache.__class__.__name__ == "NullCache":
+            try:
+                obj.enable_caching()
+            except RuntimeError:  # numba: no writable cache folder for this file
+                continue
+            out.append(name)
+    return out
 
 
 @dataclass(frozen=True)

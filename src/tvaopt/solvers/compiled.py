@@ -34,6 +34,7 @@ import inspect
 from collections.abc import Mapping
 from functools import cache
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -116,6 +117,64 @@ def kernels() -> tuple[Any, Any]:
                           max_steps, out_z, out_sig)
 
     return batch, series
+
+
+@cache
+def probes() -> SimpleNamespace:
+    """The right-hand side's and the integrator's parts as entry points for calls from
+    Python (tests, benchmarks), cached on disk like :func:`kernels`.
+
+    The parts themselves (``_compiled_rhs.rhs``, ``_dopri.f``, ``_dopri.initial_step``,
+    ``_dopri.step``, ``_compiled_rhs._static_residual`` and ``_tangent``) are not cached
+    (numba would not see an edit of a file they inline), so a call from Python compiles
+    them anew in every process: 5-12 s each, most of the fast suite's compiling. These
+    forward to them unchanged (same arguments, same numbers) and load from numba's cache in
+    a fraction of a second.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``rhs``, ``f``, ``initial_step``, ``step``, ``static_residual``, ``tangent``, with
+        the arguments of the functions they forward to.
+    """
+    digest = _sources_digest()
+
+    @njit(cache=True, error_model="numpy")
+    def rhs(t, z, omega, iv, fv, sc, w, dz, d0, sig):  # pragma: no cover - compiled
+        assert len(digest) > 0
+        _compiled_rhs.rhs(t, z, omega, iv, fv, sc, w, dz, d0, sig)
+
+    @njit(cache=True, error_model="numpy")
+    def f(t, z, dz, d0, omega, iv, fv, sc, w, y0, sig, nsys, nq):  # pragma: no cover
+        assert len(digest) > 0
+        _dopri.f(t, z, dz, d0, omega, iv, fv, sc, w, y0, sig, nsys, nq)
+
+    @njit(cache=True, error_model="numpy")
+    def initial_step(t, z, f0, t_bound, max_step, rtol, atol, tmp, f1, omega, iv, fv, sc,
+                     w, y0, sig, nsys, nq):  # pragma: no cover - compiled
+        assert len(digest) > 0
+        return _dopri.initial_step(t, z, f0, t_bound, max_step, rtol, atol, tmp, f1, omega,
+                                   iv, fv, sc, w, y0, sig, nsys, nq)
+
+    @njit(cache=True, error_model="numpy")
+    def step(t, t_bound, z, K, znew, h_abs, rtol, atol, max_step, omega, iv, fv, sc, w,
+             y0, sig, nsys, nq):  # pragma: no cover - compiled
+        assert len(digest) > 0
+        return _dopri.step(t, t_bound, z, K, znew, h_abs, rtol, atol, max_step, omega, iv,
+                           fv, sc, w, y0, sig, nsys, nq)
+
+    @njit(cache=True, error_model="numpy")
+    def static_residual(x, omega, iv, fv, sc, w, r):  # pragma: no cover - compiled
+        assert len(digest) > 0
+        return _compiled_rhs._static_residual(x, omega, iv, fv, sc, w, r)
+
+    @njit(cache=True, error_model="numpy")
+    def tangent(x, omega, iv, fv, w):  # pragma: no cover - compiled
+        assert len(digest) > 0
+        return _compiled_rhs._tangent(x, omega, iv, fv, w)
+
+    return SimpleNamespace(rhs=rhs, f=f, initial_step=initial_step, step=step,
+                           static_residual=static_residual, tangent=tangent)
 
 
 def check_compilable(model: Drivetrain) -> None:
