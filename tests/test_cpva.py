@@ -282,3 +282,87 @@ def test_simulated_absolute_motion_of_a_geared_host_and_its_pendulum(solver):
     np.testing.assert_allclose(r.rates - r.v, np.repeat(steady[:, None], r.t.size, 1),
                                rtol=1e-15)
     np.testing.assert_allclose(r.angles - r.x, steady[:, None] * r.t, rtol=1e-15, atol=0)
+
+
+def _pivot_net(R: object, r: object = 0.02) -> dict:
+    return {"name": "host", "engine": "h", "inertias": [{"name": "h", "J": 1.0}],
+            "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1e4, "c": 1.0}],
+            "pendulums": [{"name": "p", "on": "h", "mass": 0.5, "R": R, "r": r, "c": 0.0}]}
+
+
+def test_an_order_given_by_the_pivot_radius_is_capped_like_a_given_order():
+    """With R instead of an order the tuning order is sqrt(R / r): R = 400 r (order 20, the
+    cap) is taken and gives the pendulum stiffness m (r n Omega)^2 with n = 20; R a hair
+    above it is refused naming R, the order it gives and the range, as an order of 20.01
+    would be."""
+    omega = 2 * np.pi * 1200.0 / 60
+    model = from_dict(_pivot_net("Rp"))
+    s = model.assemble(model.resolve({"Rp": 400 * 0.02}), np.array([omega]))
+    assert s.K[0, 1, 1] == pytest.approx(0.5 * (0.02 * 20.0 * omega) ** 2, rel=1e-12)
+    with pytest.raises(InputError, match=r"Rp = 8\.01 .*order sqrt\(R / r\) = 20\.01.*"
+                                         r"\(0, 20\]"):
+        model.resolve({"Rp": np.array([1.0, 8.01])})
+
+
+def test_a_problem_whose_pivot_radius_bounds_allow_an_order_above_the_cap_is_refused(
+        tmp_path):
+    """The problem file's check of the same rule over the design box (largest R over the
+    smallest r), at load time, before any design is evaluated; a box within it loads."""
+    import textwrap
+
+    def problem(R_upper: float) -> str:
+        return textwrap.dedent(f"""
+            version = 1
+            name = "pivot"
+            kind = "prescribed"
+            objectives = ["std_Tg"]
+            [model]
+            name = "pivot"
+            engine = "h"
+            [[model.inertias]]
+            name = "h"
+            J = 1.0
+            [[model.couplings]]
+            name = "Tg"
+            between = ["h", "drive"]
+            k = 1e4
+            c = 1.0
+            [[model.pendulums]]
+            name = "p"
+            on = "h"
+            mass = 0.5
+            R = "Rp"
+            r = "rp"
+            c = 0.0
+            [[variables]]
+            name = "Rp"
+            unit = "m"
+            lower = 0.1
+            upper = {R_upper}
+            [[variables]]
+            name = "rp"
+            unit = "m"
+            lower = 0.01
+            upper = 0.03
+            """)
+    ok, bad = tmp_path / "ok.toml", tmp_path / "bad.toml"
+    ok.write_text(problem(4.0))  # R / r at most 400: order 20
+    bad.write_text(problem(4.2))
+    assert tvaopt.load_problem(ok, speed=1200).n_var == 2
+    with pytest.raises(InputError, match=r"upper bound of Rp = 4\.2 .*reaches 20\.49 with "
+                                         r"r = 0\.01 m"):
+        tvaopt.load_problem(bad, speed=1200)
+
+
+def test_a_name_shared_by_an_inertia_and_an_order_keeps_the_order_cap():
+    """A parameter read as an inertia (> 0) and as a tuning order ((0, 20]) takes the
+    stricter check, whichever element reads it first."""
+    net = {"name": "shared", "engine": "h", "inertias": [{"name": "h", "J": "x"}],
+           "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1e4, "c": 1.0}],
+           "pendulums": [{"name": "p", "on": "h", "mass": 0.5, "order": "x", "r": 0.02,
+                          "c": 0.0}]}
+    model = from_dict(net)
+    assert model.checks["x"] == "order"
+    model.resolve({"x": 20.0})
+    with pytest.raises(InputError, match=r"x = 25\.0 .*a tuning order in \(0, 20\]"):
+        model.resolve({"x": 25.0})

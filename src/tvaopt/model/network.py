@@ -169,6 +169,11 @@ _BAD = {"positive": lambda a: a <= 0, "nonnegative": lambda a: a < 0,
         "order": lambda a: (a <= 0) | (a > MAX_ORDER),
         "count": lambda a: (a < 1) | (a != np.round(a))}
 """The values each check of :func:`check_value` rejects."""
+_STRICTNESS = {"any": 0, "nonnegative": 1, "positive": 2, "order": 3, "count": 4}
+"""Which check a parameter read in several places takes (the highest): each admits a
+subset of the one below it, except ``count`` against ``order``, where a count is the
+stricter (an order shared with a count of pendulums is a modelling error no value
+repairs)."""
 
 
 def check_value(value: Any, check: str, name: str, where: str) -> np.ndarray:
@@ -254,8 +259,8 @@ class Drivetrain:
         if self.road is not None:
             groups.append({self.road.c: "positive"})
         for g in groups:
-            for k, v in g.items():
-                if out.get(k) not in ("positive", "order", "count"):
+            for k, v in g.items():  # a name read in several places takes the strictest check
+                if _STRICTNESS[v] > _STRICTNESS[out.get(k, "any")]:
                     out[k] = v
         return out
 
@@ -346,6 +351,17 @@ class Drivetrain:
         out = {k: np.broadcast_to(np.atleast_1d(v), shape).astype(float)
                for k, v in values.items()}
         self.speed_factors(out)  # ratios must agree around every loop
+        for pend in self.pendulums:  # a tuning order given by its pivot radius: sqrt(R / r)
+            if pend.R is not None:
+                order = np.sqrt(out[pend.R] / out[pend.r])
+                bad = order > MAX_ORDER
+                if np.any(bad):
+                    i = int(np.argmax(bad))
+                    raise InputError(pend.R, float(out[pend.R][i]), f"a pivot radius R <= "
+                                     f"{MAX_ORDER ** 2:g} r (pendulum {pend.name}: its "
+                                     f"tuning order sqrt(R / r) = {order[i]:.4g} with "
+                                     f"r = {out[pend.r][i]:.4g} m must be in (0, "
+                                     f"{MAX_ORDER:g}])", where=where)
         return out
 
     def speed_factors(self, p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -225,6 +225,26 @@ def _check_bounds(model: Drivetrain, v: Variable, where: str) -> None:
                          where=where)
 
 
+def _check_pivot_radii(spec: ProblemSpec, where: str) -> None:
+    """A pendulum tuned by its pivot radius R (order sqrt(R / r)) must keep its order within
+    (0, MAX_ORDER] over the whole design box: the largest R over the smallest r."""
+    from tvaopt.model.pendulums import MAX_ORDER
+    box = {v.name: (v.lower, v.upper) for v in spec.variables}
+    fixed = {**spec.model.defaults, **spec.parameters}
+    for pend in spec.model.pendulums:
+        if pend.R is None:
+            continue
+        R_hi = box[pend.R][1] if pend.R in box else float(np.max(fixed[pend.R]))
+        r_lo = box[pend.r][0] if pend.r in box else float(np.min(fixed[pend.r]))
+        if R_hi > MAX_ORDER ** 2 * r_lo:
+            field = f"upper bound of {pend.R}" if pend.R in box else f"parameters.{pend.R}"
+            raise InputError(field, R_hi, f"a pivot radius R <= {MAX_ORDER ** 2:g} r over "
+                             f"the design box (pendulum {pend.name}: its tuning order "
+                             f"sqrt(R / r) reaches {np.sqrt(R_hi / r_lo):.4g} with r = "
+                             f"{r_lo:g} m; orders must be in (0, {MAX_ORDER:g}])",
+                             where=where)
+
+
 def validate(spec: ProblemSpec, where: str) -> None:
     """Cross-field checks of a spec (names against the model, bounds, speeds)."""
     model = spec.model
@@ -254,6 +274,7 @@ def validate(spec: ProblemSpec, where: str) -> None:
     if missing:
         raise InputError("parameters", missing[0], "a value for every model parameter that is "
                          "not a design variable", where=where)
+    _check_pivot_radii(spec, where)
     if not spec.objectives:
         raise InputError("objectives", [], "at least one measure name", where=where)
     for m in spec.objectives:
