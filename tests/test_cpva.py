@@ -366,3 +366,35 @@ def test_a_name_shared_by_an_inertia_and_an_order_keeps_the_order_cap():
     model.resolve({"x": 20.0})
     with pytest.raises(InputError, match=r"x = 25\.0 .*a tuning order in \(0, 20\]"):
         model.resolve({"x": 25.0})
+
+
+def test_a_pendulum_given_by_its_inertia_or_pivot_radius_is_the_one_given_by_mass_and_order():
+    """The schema's alternatives: ``inertia`` = m r^2 [kg m^2] for ``mass``, ``R`` = n^2 r
+    [m] for ``order``; the four combinations assemble the same linearised network (the
+    pendulum's stiffness m (r n Omega)^2, its vertex radius R0 = r (1 + n^2) in the
+    rotating inertia) and the same response."""
+    m, r, n = 0.6, 0.0167, 3.1
+    base = {"name": "p", "on": "h", "r": r, "c": 0.01, "count": 4}
+    given = {"mass": {"mass": m}, "inertia": {"inertia": m * r**2},
+             "order": {"order": n}, "R": {"R": n**2 * r}}
+    omega = np.array([2 * np.pi * 1300.0 / 60])
+    out = {}
+    for a in ("mass", "inertia"):
+        for b in ("order", "R"):
+            net = {"name": "host", "engine": "h", "inertias": [{"name": "h", "J": 1.2}],
+                   "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 2e4,
+                                  "c": 1.0}],
+                   "pendulums": [{**base, **given[a], **given[b]}]}
+            model = from_dict(net)
+            q = model.resolve({})
+            s = model.assemble(q, omega)
+            out[a, b] = (s.M[0], s.K[0], model.rotating_inertia(q),
+                         tvaopt.evaluate(model, {}, [1300.0], ["std_Tg"])[0]["std_Tg"])
+    M0, K0, J0, std0 = out["mass", "order"]
+    assert K0[1, 1] == pytest.approx(4 * m * (r * n * omega[0]) ** 2, rel=1e-12)
+    assert J0[0] == pytest.approx(1.2 + 4 * m * (r * (1 + n**2)) ** 2, rel=1e-12)
+    for key, (M, K, J, std) in out.items():
+        np.testing.assert_allclose(M, M0, rtol=1e-12, err_msg=str(key))
+        np.testing.assert_allclose(K, K0, rtol=1e-12, err_msg=str(key))
+        np.testing.assert_allclose(J, J0, rtol=1e-12, err_msg=str(key))
+        np.testing.assert_allclose(std, std0, rtol=1e-10, err_msg=str(key))
