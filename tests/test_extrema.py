@@ -159,3 +159,65 @@ def test_ivp_search_finds_the_peak_the_capped_search_dropped():
     ex, _ = evaluate(dmf(), KNOWN, [1850.0], ["ptp_Tg"])
     assert ex["ptp_Tg"][0, 0] == pytest.approx(1418.05, abs=0.01)
     np.testing.assert_allclose(iv["ptp_Tg"], ex["ptp_Tg"], rtol=1e-6)
+
+
+# Sums whose extremum is made by a term that dies within the grid's first step (an
+# overdamped fast mode: _step sets the grid by the terms still alive after 1% of the window);
+# found by a random search as cases where the bound on f''' taken from the second grid point
+# on (instead of the segment's start) prunes the interval that holds the extremum.
+FAST_DYING = [
+    (0.0, 15.950592124957936,
+     [-1.34436419, -1.76290138, -18.68473181, -408.27664476],
+     [0.37924704, 0.65183555, -1.31009147, 0.58630799]),
+    (0.0013173401084658862, 13.142800915279368,
+     [-1.67196856 + 0.68169453j, -7.98876783 + 0.78523016j, -614.71650497 + 67.75643279j],
+     [-0.83227299 - 0.43208939j, 0.89714079 - 0.58512529j, -0.0648678 + 1.01721468j]),
+    (0.001744995512093441, 10.906373455461692,
+     [-2.54501792 + 0.52468333j, -15.71342602 + 5.21737866j, -643.26290239 + 218.71475476j,
+      -688.65592671 + 87.39427603j],
+     [0.8230417 + 1.60655479j, -1.00016555 - 0.53268201j, -0.52702243 - 1.5793323j,
+      0.70414629 + 0.50545952j]),
+]
+
+
+def _fast_dying_signals(n: int, seed: int) -> list[tuple]:
+    """The three cases above and ``n`` random ones of their kind: 2-4 decaying terms with
+    rates 1-1000 1/s (half of them oscillating slowly), coefficients often summing to 0 (a
+    hump from rest), windows of 1-30 slowest time constants, starting at 0 or within two
+    fastest ones."""
+    rng = np.random.default_rng(seed)
+    out = list(FAST_DYING)
+    while len(out) < len(FAST_DYING) + n:
+        P = int(rng.integers(2, 5))
+        s = np.sort(10 ** rng.uniform(0, 3, P))
+        mu = -s + 0j
+        if rng.random() < 0.5:
+            mu = mu + 1j * s * rng.uniform(0, 0.5, P)
+        c = rng.normal(size=P) + (1j * rng.normal(size=P) if rng.random() < 0.3 else 0)
+        c = c - c.sum() * (rng.random() < 0.5) / P
+        T = rng.uniform(1, 30) / s[0]
+        t0 = 0.0 if rng.random() < 0.5 else rng.uniform(0, 2) / s[-1]
+        out.append((t0, T, mu, c))
+    return out
+
+
+def test_an_extremum_made_by_a_term_dying_within_the_first_grid_step():
+    """The search's bound on each segment's third derivative must cover the segment from
+    its start (where a fast, dying term is largest): max and min of such sums against a
+    dense evaluation, 1M points over the fastest term's first 20 time constants and 1M over
+    the rest, to 1e-9 of the terms' total amplitude."""
+    for t0, T, mu, c in _fast_dying_signals(40, seed=19):
+        mu = np.asarray(mu, dtype=complex)[None, None, :]
+        z = np.asarray(c, dtype=complex)[None, None, :]
+        t1 = t0 + T
+        tf = min(t1, t0 + 20.0 / np.max(np.abs(mu.real)))
+        vmax, vmin = ExpSum(np.zeros((1, 1)), z, mu).extrema(t0, t1, 10.0)
+        dmax, dmin = np.full(1, -np.inf), np.full(1, np.inf)
+        for a, b in ((t0, tf), (tf, t1)):
+            if b > a:
+                hi, lo = dense_extrema(np.zeros((1, 1)), z, mu[:, 0], a, b, 1_000_001)
+                dmax, dmin = np.maximum(dmax, hi[0]), np.minimum(dmin, lo[0])
+        scale = np.abs(z).sum()
+        case = f"t0={t0}, T={T}, mu={mu.ravel()}"
+        assert -1e-12 <= (vmax[0, 0] - dmax[0]) / scale <= 1e-9, case
+        assert -1e-12 <= (dmin[0] - vmin[0, 0]) / scale <= 1e-9, case
