@@ -344,6 +344,29 @@ def test_refined_eigenvalues_are_lapacks_in_its_layout_or_flagged(case):
             j += 2
 
 
+def test_a_nearly_repeated_slow_pair_is_flagged_by_the_networks_scale():
+    """MIN_GAP is relative to |lambda| + lambda_s (the network's frequency scale), not to
+    |lambda| alone: three tuned masses at 11 rad/s on a network whose fastest mode is 433
+    rad/s, one of them 3e-7 stiffer, split their anti-phase pair by 1.1e-6 rad/s: above
+    MIN_GAP |lambda| (1.1e-7) but within MIN_GAP (|lambda| + lambda_s) (4.4e-6), so the
+    design is flagged for LAPACK (its eigenvectors would lose eps |A| / gap); 1e-4 stiffer,
+    the pair is kept."""
+    from tvaopt.solvers._qep import MIN_GAP
+    for split, flagged in ((3e-7, True), (1e-4, False)):
+        net = triplet_absorbers()
+        for c, k in zip(net["couplings"][1:4], (6.0, 6.0, 6.0 * (1 + split)), strict=True):
+            c["k"] = k
+        system = from_dict(net).assemble({})
+        ref = np.linalg.eigvals(system.state_matrix())[0]
+        up = np.sort_complex(ref[ref.imag > 0])
+        j = int(np.argmin(np.abs(np.diff(up))))
+        gap, size = abs(up[j + 1] - up[j]), abs(up[j])
+        if flagged:
+            assert MIN_GAP * size < gap < MIN_GAP * (size + np.abs(ref).max()) / 2
+        _, good = _refine(system)
+        assert good[0] != flagged, (split, gap)
+
+
 def test_refined_eigenvalues_of_the_benchmark_chains_need_lapack_rarely():
     """The path pays off only if most designs converge: of 200 designs of the chains of 8
     and 16 in ``benchmarks/bench_kernels.py``'s ranges, at least 90% need no LAPACK."""
