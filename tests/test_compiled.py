@@ -401,13 +401,15 @@ def test_a_window_starting_on_a_falling_slope_has_its_maximum_at_its_start():
     assert worst < 1e-8
 
 
-def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined():
+@pytest.mark.parametrize("solver", ["compiled", "ivp"])
+def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined(solver):
     """The same resonator, its window starting a little before a peak (1e-4 to 3e-2 periods)
     and ending 0.3 periods later: the window's maximum is that peak, which can lie inside
     the first sample interval with the first sample above the second (the peak nearer the
     start), so only the refinement of the window's first sample finds it. max and ptp must
     equal the exact solver's to the integration's accuracy, and max is at least the
-    signal's value at the peak."""
+    signal's value at the peak; the compiled sampler and the ivp solver's grid search (whose
+    first bracket must start at the window's start) alike."""
     model, rpm, period = resonator(), RESONATOR_RPM, RESONATOR_PERIOD
 
     def scenario(t_start: float) -> tvaopt.Scenario:
@@ -421,8 +423,9 @@ def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined():
     worst = 0.0
     for delta in period * np.logspace(-4, -1.5, 8):
         sc = scenario(float(t[i] - delta))
+        tight = {"method": "DOP853", "rtol": 1e-10} if solver == "ivp" else {"rtol": 1e-9}
         c, _ = evaluate(model, {}, [rpm], ["max_Tg", "ptp_Tg"], scenario=sc,
-                        solver="compiled", rtol=1e-9, atol=1e-12)
+                        solver=solver, atol=1e-12, **tight)
         ex, _ = evaluate(model, {}, [rpm], ["max_Tg", "ptp_Tg"], scenario=sc)
         assert ex["max_Tg"][0, 0] >= tg[i]
         for m in ("max_Tg", "ptp_Tg"):
