@@ -108,6 +108,7 @@ NOT_CONCERNED: dict[str, str] = {
                                        "tests/test_reproduction.py, which is mapped",
     "tests/studies/test_compare_study.py": "the comparison study's runner and outputs",
     "tests/studies/test_runs.py": "study runs: resume, reproducibility, Dask, CLI",
+    "tests/studies/test_executors.py": "the local worker processes (studies/executors.py)",
     "tests/test_io.py": "Pareto CSVs and their metadata",
     "tests/test_plotting.py": "figures",
     "tests/tools/*": "this script itself",

@@ -38,6 +38,10 @@ __all__ = [
 ]
 
 SPEED_LABEL = "Engine speed $n_e$ [rpm]"
+PNG_COMPRESS_LEVEL = 1
+"""zlib level of the PNG files :func:`save_figure` writes (0-9; PIL's default is 6): level 1
+encodes faster for slightly larger files (``benchmarks/png_encoding.py`` measures both on the
+paper run's figures)."""
 _ORDER_STYLES: tuple[Any, ...] = ("--", "-.", ":", (0, (3, 1, 1, 1, 1, 1)))
 
 
@@ -392,7 +396,8 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float = 150.0
     if not isinstance(fig, Figure):
         raise InputError("fig", type(fig).__name__, "a matplotlib Figure", where="save_figure")
     with atomic_path(target) as tmp:
-        fig.savefig(tmp, format="png", dpi=dpi)
+        fig.savefig(tmp, format="png", dpi=dpi,
+                    pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     pyplot = sys.modules.get("matplotlib.pyplot")
     if close and pyplot is not None:
         pyplot.close(fig)

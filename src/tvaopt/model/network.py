@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -236,24 +237,40 @@ class Drivetrain:
         check_topology(self)
 
     # ---- names -------------------------------------------------------------------------
+    # The names and checks below depend only on the (frozen) fields and are read on every
+    # evaluation: each is built once per network (``cached_property`` stores it in the
+    # instance's ``__dict__``, which a frozen dataclass allows and ``replace`` starts afresh)
+    # and handed out as a new list or dict, so a caller that edits one changes nothing here.
+    @cached_property
+    def _inertia_names(self) -> tuple[str, ...]:
+        return tuple(i.name for i in self.inertias)
+
+    @cached_property
+    def _dof_names(self) -> tuple[str, ...]:
+        return self._inertia_names + tuple(p.name for p in self.pendulums)
+
     @property
     def inertia_names(self) -> list[str]:
         """Names of the bodies, in the order of the state vector."""
-        return [i.name for i in self.inertias]
+        return list(self._inertia_names)
 
     @property
     def dof_names(self) -> list[str]:
         """Degrees of freedom: the inertias, then the pendulums."""
-        return self.inertia_names + [p.name for p in self.pendulums]
+        return list(self._dof_names)
 
     @property
     def parameter_names(self) -> list[str]:
         """All parameter names the model reads, inertias first."""
-        return list(self.checks)
+        return list(self._checks)
 
     @property
     def checks(self) -> dict[str, str]:
         """Admissible values of every parameter (see :func:`check_value`), inertias first."""
+        return dict(self._checks)
+
+    @cached_property
+    def _checks(self) -> dict[str, str]:
         out: dict[str, str] = {i.J: "positive" for i in self.inertias}
         groups = [c.checks for c in self.couplings] + [p.checks for p in self.pendulums]
         if self.road is not None:
@@ -276,14 +293,18 @@ class Drivetrain:
         return bool(self.pendulums)
 
     def _base_signals(self) -> list[str]:
-        out = []
+        return list(self._base_signal_names)
+
+    @cached_property
+    def _base_signal_names(self) -> tuple[str, ...]:
+        out: list[str] = []
         for c in self.couplings:
             out += [c.name, f"twist_{c.name}"] + ([f"{c.name}_in"] if c.ratio else [])
         if self.road is not None:
             out.append(self.road.name)
         out += [f"{p}_{i}" for i in self.inertia_names for p in ("vel", "acc")]
         out += [f"phi_{p.name}" for p in self.pendulums]
-        return out
+        return tuple(out)
 
     @property
     def signal_names(self) -> list[str]:
@@ -297,7 +318,7 @@ class Drivetrain:
         """Resolve an alias to its base signal name (raises on unknown names)."""
         if name in self.aliases:
             return self.aliases[name]
-        if name not in self._base_signals():
+        if name not in self._base_signal_names:
             raise unknown_name("signal", name, self.signal_names)
         return name
 
@@ -325,7 +346,7 @@ class Drivetrain:
         if not isinstance(params, Mapping):
             raise InputError("params", params, "a mapping of parameter names to values",
                              where=where)
-        checks = self.checks
+        checks = self._checks
         for key in params:
             if key not in checks:
                 raise unknown_name("parameter", key, checks, where=where)
@@ -398,7 +419,7 @@ class Drivetrain:
     # ---- assembly ----------------------------------------------------------------------
     def index(self, inertia: str) -> int | None:
         """State index of an inertia or pendulum; ``None`` for the drive."""
-        return None if inertia == DRIVE else self.dof_names.index(inertia)
+        return None if inertia == DRIVE else self._dof_names.index(inertia)
 
     def assemble(self, params: Mapping[str, Any], omega: Any = None) -> LinearSystem:
         """Batched M, C, K, forcing and output matrices (linear couplings, linearised

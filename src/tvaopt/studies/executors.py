@@ -14,6 +14,7 @@ from __future__ import annotations
 import concurrent.futures
 import contextlib
 import ctypes
+import gc
 import inspect
 import os
 import queue as queue_module
@@ -133,6 +134,7 @@ class ProcessExecutor:
         the run's own queue, where a study's write goes first."""
         self._pool: ProcessPoolExecutor | None = None
         self._manager: Any = None
+        self._frozen = False
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
@@ -140,6 +142,16 @@ class ProcessExecutor:
             # of them in every worker the paper run took 19.4-22.6 s instead of 17.0-17.8 s
             # (2 workers, 2 cores; benchmarks/bench_kernels.py measures the run)
             share = max(1, (os.cpu_count() or 1) // self.workers)
+            # The workers fork from this process (Linux's default start method): what is
+            # alive now (modules, configs) is moved out of the collector's reach, so a
+            # worker's full collections never walk it, nor write to its pages (which the
+            # fork shares until they are written). On the paper run the workers' tasks spent
+            # 0.3-0.8 s in collections without this and 0.15-0.18 s with it
+            # (benchmarks/gc_freeze.py).
+            # close() and abort() give the objects back to the collector.
+            gc.collect()
+            gc.freeze()
+            self._frozen = True
             self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_init,
                                              initargs=(os.getpid(), share))
         return self._pool
@@ -189,6 +201,11 @@ class ProcessExecutor:
                         on_done(tasks[i])
         return [f.result() for f in futures]
 
+    def _unfreeze(self) -> None:
+        if self._frozen:
+            gc.unfreeze()
+            self._frozen = False
+
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(cancel_futures=True)
@@ -196,6 +213,7 @@ class ProcessExecutor:
         if self._manager is not None:
             self._manager.shutdown()
             self._manager = None
+        self._unfreeze()
 
     def abort(self) -> None:
         """Stop at once (Ctrl-C): terminate the workers instead of waiting for their tasks."""
@@ -213,6 +231,7 @@ class ProcessExecutor:
             with contextlib.suppress(Exception):
                 self._manager.shutdown()
             self._manager = None
+        self._unfreeze()
 
 
 CONNECT_TIMEOUT = "10s"
