@@ -214,7 +214,9 @@ def _show(name: str) -> int:
 
 def _dispatch(args: argparse.Namespace) -> int:
     if args.command == "run":
-        from tvaopt.studies import run
+        from tvaopt._collector import collector_paused
+        with collector_paused():  # the modules' objects live for the whole run
+            from tvaopt.studies import run
         outcomes = run(args.configs, args.out, workers=args.workers, dask=args.dask,
                        force=args.force, quiet=args.quiet)
         for o in outcomes:

@@ -1,8 +1,11 @@
-"""Local worker processes: what they inherit from the run's process."""
+"""Local worker processes: what they inherit from the run's process; the collector at a
+run's start."""
 
 from __future__ import annotations
 
 import gc
+
+import pytest
 
 from tvaopt.studies.executors import ProcessExecutor
 from tvaopt.studies.kinds._common import Task
@@ -33,3 +36,35 @@ def test_an_aborted_run_unfreezes_too():
     finally:
         ex.abort()
     assert gc.get_freeze_count() == 0
+
+
+def test_the_collector_is_paused_in_the_block_and_restored_after_it():
+    from tvaopt._collector import collector_paused
+    assert gc.isenabled()
+    with collector_paused():
+        assert not gc.isenabled()
+    assert gc.isenabled()
+    with pytest.raises(RuntimeError), collector_paused():  # restored after an error too
+        raise RuntimeError
+    assert gc.isenabled()
+    gc.disable()  # a collector the caller had off stays off
+    try:
+        with collector_paused():
+            pass
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+
+
+def test_a_run_loads_its_configs_with_the_collector_paused(tmp_path, monkeypatch):
+    import tvaopt.studies.runner as runner
+    seen = []
+
+    def load(*args, **kwargs):
+        seen.append(gc.isenabled())
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(runner, "load_configs", load)
+    with pytest.raises(RuntimeError, match="stop here"):
+        runner.run([tmp_path], tmp_path / "out", workers=1, quiet=True)
+    assert seen == [False] and gc.isenabled()

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tvaopt._collector import collector_paused
 from tvaopt._validate import check_number
 from tvaopt.errors import InputError
 from tvaopt.io import read_json, versions, write_json
@@ -305,7 +306,8 @@ def run(paths: str | Path | Sequence[str | Path], out: str | Path, *, workers: i
         Write ``report.md`` at the end.
     """
     out = Path(out)
-    configs = load_configs(paths, out=out)
+    with collector_paused():  # what loading makes lives for the run (lazy imports, configs)
+        configs = load_configs(paths, out=out)
     check_output_folder(out)
     quiet = quiet or not _is_terminal()  # progress bars only on a terminal, never in logs
     executor = _executor(workers, dask, quiet)  # a Dask address is checked here
