@@ -77,6 +77,7 @@ def cache_numba_functions(*modules: Any) -> list[str]:
     (numba's locators: beside the source, then the user's cache) a function is left as it
     was. Returns the names of the functions whose caching was turned on.
     """
+    from numba.core.caching import NullCache
     from numba.core.registry import CPUDispatcher
 
     found: list[tuple[str, Any]] = []
@@ -89,7 +90,7 @@ def cache_numba_functions(*modules: Any) -> list[str]:
                 found.append((name, obj))
     out = []
     for name, obj in found:
-        if isinstance(obj, CPUDispatcher) and obj._cache.__class__.__name__ == "NullCache":
+        if isinstance(obj, CPUDispatcher) and isinstance(obj._cache, NullCache):
             try:
                 obj.enable_caching()
             except RuntimeError:  # numba: no writable cache folder for this file

@@ -374,7 +374,7 @@ class Drivetrain:
         self.speed_factors(out)  # ratios must agree around every loop
         for pend in self.pendulums:  # a tuning order given by its pivot radius: sqrt(R / r)
             if pend.R is not None:
-                order = np.sqrt(out[pend.R] / out[pend.r])
+                order = pend.tuning_order(out)
                 bad = order > MAX_ORDER
                 if np.any(bad):
                     i = int(np.argmax(bad))

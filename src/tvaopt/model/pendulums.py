@@ -54,6 +54,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -120,9 +121,16 @@ class Pendulum:
         r = p[self.r]
         count = p[self.count]
         m = p[self.mass] if self.mass is not None else p[self.inertia or ""] / r**2
-        order = p[self.order] if self.order is not None else np.sqrt(p[self.R or ""] / r)
+        order = self.tuning_order(p)
         return {"m": count * m, "r": r, "order": order, "c": count * p[self.c],
                 "R0": r * (1.0 + order**2)}
+
+    def tuning_order(self, p: Mapping[str, Any]) -> Any:
+        """Tuning order [-]: the given ``order``, or :math:`\\sqrt{R/r}` from the pivot radius
+        ``R`` and the pendulum's radius ``r`` (values or arrays by parameter name)."""
+        if self.order is not None:
+            return p[self.order]
+        return np.sqrt(p[self.R or ""] / p[self.r])
 
 
 PATH_IDS = {name: i for i, name in enumerate(PATHS)}

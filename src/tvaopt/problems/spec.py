@@ -236,11 +236,12 @@ def _check_pivot_radii(spec: ProblemSpec, where: str) -> None:
             continue
         R_hi = box[pend.R][1] if pend.R in box else float(np.max(fixed[pend.R]))
         r_lo = box[pend.r][0] if pend.r in box else float(np.min(fixed[pend.r]))
-        if R_hi > MAX_ORDER ** 2 * r_lo:
+        order = float(pend.tuning_order({pend.R: R_hi, pend.r: r_lo}))  # the box's highest
+        if order > MAX_ORDER:
             field = f"upper bound of {pend.R}" if pend.R in box else f"parameters.{pend.R}"
             raise InputError(field, R_hi, f"a pivot radius R <= {MAX_ORDER ** 2:g} r over "
                              f"the design box (pendulum {pend.name}: its tuning order "
-                             f"sqrt(R / r) reaches {np.sqrt(R_hi / r_lo):.4g} with r = "
+                             f"sqrt(R / r) reaches {order:.4g} with r = "
                              f"{r_lo:g} m; orders must be in (0, {MAX_ORDER:g}])",
                              where=where)
 
