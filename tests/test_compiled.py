@@ -503,3 +503,30 @@ def test_drive_oscillations_of_any_amplitude_agree_with_the_exact_solver(amplitu
     sc = tvaopt.Scenario.from_dict({"drive": {"amplitude": amplitude, "frequency_ratio": 0.5,
                                               "phase": 0.4}, "t_end": 0.3})
     _assert_agrees_with_exact(random_designs(TABLE1_BOUNDS, 2, seed=4), [1000], sc)
+
+def test_time_series_is_scipys_rk45_step_for_step():
+    """The compiled time series (``series_row``) against scipy's RK45 on the same compiled
+    right-hand side, tolerances and output times: the same integrator, so the same steps and
+    the same dense output, to rounding (5e-11 and 1e-10 of the angles' ranges here). The
+    error control alone would let a wrong stage through: with the first step's first stage
+    taken at t = 1 s instead of 0 the series still meets the tolerance, but is 3.5e-6 and
+    6.6e-6 away. (At rtol 1e-9 one of the hundreds of accept-or-reject decisions flips on
+    rounding and the two agree only to the tolerance, 3e-9.)"""
+    from scipy.integrate import solve_ivp
+    _, z, args = _two_stage_state()
+    nsys = args[-2]
+    series_args = (*args[:-1], 0)  # no quadrature states, as series_row integrates
+
+    def system(t, y):
+        out = np.empty(nsys)
+        probes().f(t, np.array(y, dtype=float), out, 0, *series_args)
+        return out
+
+    t = np.linspace(0.0, 0.3, 301)
+    ref = solve_ivp(system, (0.0, t[-1]), z[:nsys], method="RK45", t_eval=t, rtol=1e-6,
+                    atol=1e-8)
+    mine = simulate(dmf_two_stage(), TWO_STAGE, 900, solver="compiled", t=t, rtol=1e-6,
+                    atol=1e-8)
+    n = mine.x.shape[0]  # the inertias' angles (n, N): the first n states
+    dev = np.max(np.abs(mine.x - ref.y[:n]), axis=1) / np.ptp(ref.y[:n], axis=1)
+    assert np.all(dev < 1e-8), dev

@@ -301,7 +301,7 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
     m, S, H, K = 2 * n, omega.shape[1], ratios.size, ox.shape[1]
     P, F2 = 2 * H + 2 * n, 2 * H
     shared = omega.shape[0] == 1
-    W = np.empty((P, P), np.complex128)
+    W = np.empty((P, P), np.complex128)  # symmetric: only its upper triangle is filled and read
     ph = np.empty(P, np.complex128)
     el = np.empty(m, np.complex128)
     rl = np.empty(m, np.complex128)
@@ -333,7 +333,6 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
                 W[F2 + i, F2 + j] = np.conj(W[F2 + pi, F2 + pj])
             else:
                 W[F2 + i, F2 + j] = pair_weight(lam[b, i], lam[b, j], el[i], el[j], T)
-            W[F2 + j, F2 + i] = W[F2 + i, F2 + j]
     for s in range(S):
         bw = 0 if shared else b
         w = omega[bw, s]
@@ -347,7 +346,6 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
                 else:
                     W[p, F2 + i] = pair_weight(muf[bw, s, p], lam[b, i], eff[bw, s, p], el[i],
                                                T, abs(muf[bw, s, p].imag) + al[i])
-                W[F2 + i, p] = W[p, F2 + i]
         for i in range(m):
             z0[i] = 0.0
         for h in range(H):

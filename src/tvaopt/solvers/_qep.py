@@ -85,9 +85,9 @@ def _factor(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, bw: int,
     n = M.shape[0]
     l2 = lam * lam
     norm = 0.0
-    for c in range(n):  # (entries beyond 2 bw of the diagonal are never read)
+    for c in range(n):  # U's band with its fill-in above, L's below (nothing else is read)
         col = 0.0
-        for r in range(max(0, c - 2 * bw), min(n, c + 2 * bw + 1)):
+        for r in range(max(0, c - 2 * bw), min(n, c + bw + 1)):
             if abs(r - c) <= bw:
                 q = l2 * M[r, c] + lam * C[r, c] + K[r, c]
                 col += abs(q.real) + abs(q.imag)  # (no hypot: it would dominate the cost)
