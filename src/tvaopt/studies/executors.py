@@ -146,7 +146,7 @@ class ProcessExecutor:
             # alive now (modules, configs) is moved out of the collector's reach, so a
             # worker's full collections never walk it, nor write to its pages (which the
             # fork shares until they are written). On the paper run the workers' tasks spent
-            # 0.3-0.8 s in collections without this and 0.15-0.18 s with it
+            # 0.32-0.47 s in collections without this and 0.16-0.17 s with it
             # (benchmarks/gc_freeze.py).
             # close() and abort() give the objects back to the collector.
             gc.collect()
