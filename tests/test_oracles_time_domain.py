@@ -123,20 +123,24 @@ def test_steady_peak_to_peak_of_one_order_is_2_sqrt2_std(speed):
     assert out["std_Tg"][0, 0] == pytest.approx(dmf_steady_std_Tg(NOMINAL, speed), rel=1e-10)
 
 
-def test_steady_extrema_of_two_orders_for_several_signals_at_once():
+@pytest.mark.parametrize("speed", [900.0, 1.0])
+def test_steady_extrema_of_two_orders_for_several_signals_at_once(speed):
     """Two orders (the extremum search over one common period): the max and min of three
     signals asked together equal each asked alone, and bracket a dense sampling (400k points
-    a period) of the steady time series from above and below by less than 1e-9."""
+    a period) of the steady time series from above and below by less than 1e-9. Also at
+    1 rpm (0.105 rad/s), below 1 rad/s, where a window of 2 pi omega / g instead of
+    2 pi / (g omega) would be 1% of the period (above 1 rad/s it covers whole periods and
+    more, with the same extrema); the extrema lie at 10% and 37% of it."""
     two = ((3.0, 500.0, 0.3), (1.5, 200.0, 1.0))
     sc = scenario(two, response="steady")
     names = ["Tg", "Tf", "twist"]
     asked = [f"{m}_{s}" for s in names for m in ("max", "min")]
-    together, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [900.0, 1400.0], asked, scenario=sc)
-    period = 2 * np.pi / (1.5 * 2 * np.pi * 900.0 / 60)
+    together, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [speed, 1400.0], asked, scenario=sc)
+    period = 2 * np.pi / (1.5 * 2 * np.pi * speed / 60)
     t = np.linspace(0.0, period, 400_001)
-    series = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 900.0, scenario=sc, solver="steady", t=t)
+    series = tvaopt.simulate(tvaopt.dmf(), NOMINAL, speed, scenario=sc, solver="steady", t=t)
     for s in names:
-        alone, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [900.0, 1400.0],
+        alone, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [speed, 1400.0],
                                    [f"max_{s}", f"min_{s}"], scenario=sc)
         for m in ("max", "min"):
             np.testing.assert_allclose(together[f"{m}_{s}"], alone[f"{m}_{s}"], rtol=1e-13)
