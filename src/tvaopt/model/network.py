@@ -302,7 +302,7 @@ class Drivetrain:
             out += [c.name, f"twist_{c.name}"] + ([f"{c.name}_in"] if c.ratio else [])
         if self.road is not None:
             out.append(self.road.name)
-        out += [f"{p}_{i}" for i in self.inertia_names for p in ("vel", "acc")]
+        out += [f"{p}_{i}" for i in self._inertia_names for p in ("vel", "acc")]
         out += [f"phi_{p.name}" for p in self.pendulums]
         return tuple(out)
 

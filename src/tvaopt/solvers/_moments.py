@@ -301,7 +301,7 @@ def _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, rati
     m, S, H, K = 2 * n, omega.shape[1], ratios.size, ox.shape[1]
     P, F2 = 2 * H + 2 * n, 2 * H
     shared = omega.shape[0] == 1
-    W = np.empty((P, P), np.complex128)  # symmetric: only its upper triangle is filled and read
+    W = np.empty((P, P), np.complex128)  # symmetric: only its upper triangle is read
     ph = np.empty(P, np.complex128)
     el = np.empty(m, np.complex128)
     rl = np.empty(m, np.complex128)
