@@ -112,8 +112,8 @@ def eigenvalue_stage(repeats: int) -> None:
         good = np.zeros(s.batch, dtype=bool)  # which designs the refinement kept
         if np.any(s.drive_k != 0):
             w2, X0, cm, _ = exact._undamped_modes(s)
-            refined_eigenvalues(s.M, s.C, s.K, w2, X0, cm, np.empty(A.shape[:2], complex),
-                                good)
+            refined_eigenvalues(0, s.batch, s.M, s.C, s.K, w2, X0, cm,
+                                np.empty(A.shape[:2], complex), good)
         ref = np.linalg.eigvals(A)
         dif = max(float(np.max(np.abs(np.sort(lam[b]) - np.sort(ref[b])))
                         / np.abs(ref[b]).max()) for b in range(s.batch))

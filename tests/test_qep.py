@@ -72,7 +72,7 @@ def test_symmetric_modes_are_eigenvectors_with_their_inverse(case):
     lam = np.linalg.eigvals(A).astype(complex)
     V, Vinv = np.empty(A.shape, complex), np.empty(A.shape, complex)
     back = np.empty(A.shape[0])
-    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv, back)
+    symmetric_modes(0, system.batch, lam, system.M, system.C, system.K, V, Vinv, back)
     assert np.all(back <= 1e-13), back.max()  # eigenpairs to rounding (up to 3e-15 here)
     scale = np.abs(A).max(axis=(1, 2))
     resid = np.abs(A @ V - V * lam[:, None, :]).max(axis=(1, 2))
@@ -143,7 +143,7 @@ def test_repeated_eigenvalues_take_the_full_decomposition(monkeypatch):
     A = system.state_matrix()
     lam = np.linalg.eigvals(A).astype(complex)
     V, Vinv = np.empty(A.shape, complex), np.empty(A.shape, complex)
-    symmetric_modes(lam, system.M, system.C, system.K, V, Vinv, np.empty(1))
+    symmetric_modes(0, system.batch, lam, system.M, system.C, system.K, V, Vinv, np.empty(1))
     # the condition from these rows says nothing (it is 14: they are not the inverse); the
     # probe sees it
     assert exact.inverse_residual(V, Vinv)[0] > 0.1
@@ -268,9 +268,9 @@ def test_eigenpairs_off_by_more_than_rounding_take_the_full_decomposition(monkey
     true_eigvals = np.linalg.eigvals
     true_refined = exact.refined_eigenvalues
 
-    def refined_off(M, C, K, w2, X0, cm, lam, ok):
-        true_refined(M, C, K, w2, X0, cm, lam, ok)
-        lam *= 1 + 1e-9
+    def refined_off(lo, hi, M, C, K, w2, X0, cm, lam, ok):
+        true_refined(lo, hi, M, C, K, w2, X0, cm, lam, ok)
+        lam[lo:hi] *= 1 + 1e-9
 
     monkeypatch.setattr(np.linalg, "eigvals", lambda A: true_eigvals(A) * (1 + 1e-9))
     monkeypatch.setattr(exact, "refined_eigenvalues", refined_off)
@@ -303,7 +303,7 @@ def _refine(system):
     w2, X0, cm, finite = exact._undamped_modes(system)
     lam = np.empty((system.batch, 2 * system.dof), complex)
     good = np.zeros(system.batch, dtype=bool)
-    refined_eigenvalues(system.M, system.C, system.K, w2, X0, cm, lam, good)
+    refined_eigenvalues(0, system.batch, system.M, system.C, system.K, w2, X0, cm, lam, good)
     return lam, good & finite
 
 

@@ -2,7 +2,7 @@
 
 decode X -> model parameters -> solver -> measures -> ``out["F"]``, ``out["G"]``. With the
 ``exact`` (or ``steady``) solver the whole population is one vectorised call, with
-``compiled`` one compiled call (rows over numba's threads); with ``ivp`` the problem is
+``compiled`` one compiled call (ranges of rows on threads); with ``ivp`` the problem is
 elementwise, so pymoo's ``elementwise_runner`` (e.g.
 ``StarmapParallelization``) spreads it over processes.
 

@@ -168,7 +168,9 @@ def integrate_row(omega, iv, fv, sc, t0, t1, dt_grid, extrema, rtol, atol, max_s
     rng = np.empty((2, nsig))
     rng[0], rng[1] = -np.inf, np.inf
     t_s = np.array([t0, t0])
-    n_samples, cur, n_steps, t = 0, 0, 0, 0.0
+    # (cur a run-time int64: the literal 0 would type _golden's call after the loop with
+    # Literal[int](0) and compile it a second time)
+    n_samples, cur, n_steps, t = 0, np.int64(0), 0, 0.0
     q0 = np.zeros(2 * nsig)
     for segment in range(2):
         t_bound = t0 if segment == 0 else t1

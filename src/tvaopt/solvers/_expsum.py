@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tvaopt.solvers._extrema import extrema_rows
-from tvaopt.solvers._threads import KERNEL_LOCK
+from tvaopt.solvers._threads import run_rows
 
 _CHUNK_ELEMENTS = 4_000_000
 """Elements of the largest temporary complex array (rows x terms x grid points)."""
@@ -102,18 +102,20 @@ class ExpSum:
         act = np.ones(R, dtype=bool) if active is None else np.asarray(active, dtype=bool)
         vmax, vmin = np.empty((R, K)), np.empty((R, K))
         dt = min(1.0 / sample_rate, max_dt)
-        off = np.ascontiguousarray(self.offset, dtype=float)
-        z = np.ascontiguousarray(self.z, dtype=complex)
-        mu = np.ascontiguousarray(self.mu, dtype=complex)
-        with KERNEL_LOCK:
-            if mu.shape[1] == 1:
-                extrema_rows(off, z, mu[:, 0], act, float(t0), float(t1), dt, vmax, vmin)
-                return vmax, vmin
-            for k in range(K):  # exponents per output
-                hi, lo = np.empty((R, 1)), np.empty((R, 1))
-                extrema_rows(off[:, k:k + 1].copy(), z[:, k:k + 1].copy(), mu[:, k].copy(),
-                             act, float(t0), float(t1), dt, hi, lo)
-                vmax[:, k], vmin[:, k] = hi[:, 0], lo[:, 0]
+        # writable C arrays: one compiled specialisation (a read-only view, e.g. of a
+        # broadcast, would compile the kernel a second time)
+        off = np.require(self.offset, float, ("C", "W"))
+        z = np.require(self.z, complex, ("C", "W"))
+        mu = np.require(self.mu, complex, ("C", "W"))
+        if mu.shape[1] == 1:
+            run_rows(extrema_rows, R, off, z, mu[:, 0], act, float(t0), float(t1), dt, vmax,
+                     vmin)
+            return vmax, vmin
+        for k in range(K):  # exponents per output
+            hi, lo = np.empty((R, 1)), np.empty((R, 1))
+            run_rows(extrema_rows, R, off[:, k:k + 1].copy(), z[:, k:k + 1].copy(),
+                     mu[:, k].copy(), act, float(t0), float(t1), dt, hi, lo)
+            vmax[:, k], vmin[:, k] = hi[:, 0], lo[:, 0]
         return vmax, vmin
 
 

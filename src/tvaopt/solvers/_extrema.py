@@ -44,9 +44,7 @@ peaks, and a peak is never lost to a coarse grid: the grid step only sets the co
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
-
-from tvaopt.solvers import _threads  # noqa: F401  (fork-safe threading layer first)
+from numba import njit
 
 POINTS_PER_PERIOD = 16
 ANCHOR = 64
@@ -300,16 +298,17 @@ def _step(mu, T, dt_max):
     return h
 
 
-@njit(cache=True, parallel=True)
-def extrema_rows(offset, z, mu, active, t0, t1, dt_max, vmax, vmin):
-    """Max and min over ``[t0, t1]`` of ``offset + Re(z @ exp(mu t))`` per row and output.
+@njit(cache=True, nogil=True)
+def extrema_rows(lo, hi, offset, z, mu, active, t0, t1, dt_max, vmax, vmin):
+    """Max and min over ``[t0, t1]`` of ``offset + Re(z @ exp(mu t))`` per output, for rows
+    ``lo`` to ``hi - 1``.
 
     ``offset`` (R, K); ``z`` (R, K, P); ``mu`` (R, P), shared by the row's K outputs;
-    ``active`` (R,) (inactive rows give NaN); writes ``vmax, vmin`` (R, K). Rows run on
-    numba's threads (:mod:`tvaopt.solvers._threads`).
+    ``active`` (R,) (inactive rows give NaN); writes ``vmax, vmin`` (R, K). A batch's row
+    ranges run on threads (:func:`tvaopt.solvers._threads.run_rows`).
     """
-    R, K = z.shape[0], z.shape[1]
-    for r in prange(R):
+    K = z.shape[1]
+    for r in range(lo, hi):
         if active[r]:
             _row_extrema(offset[r], z[r], mu[r], t0, t1, dt_max, vmax[r], vmin[r])
         else:

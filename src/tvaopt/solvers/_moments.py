@@ -68,9 +68,8 @@ and 3, 30 of which were checked: errors below 1.2e-12.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from tvaopt.solvers import _threads  # noqa: F401  (fork-safe threading layer first)
 from tvaopt.solvers._qep import bandwidth
 
 SERIES_RADIUS = 0.25
@@ -249,11 +248,13 @@ def _modal_start(vr, vi, part, z0, a):
         a[i] = ar + 1j * ai
 
 
-@njit(cache=True, parallel=True)
-def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratios, a_eng,
-                      a_drv, lam, V, Vinv, cz, kappa, refine, valid, t0, T, mean, std, err,
-                      finite):
-    """Window mean (oscillating part) and std of K outputs for B designs x S speeds.
+@njit(cache=True, nogil=True)
+def transient_moments(lo, hi, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratios,
+                      a_eng, a_drv, lam, V, Vinv, cz, kappa, refine, valid, t0, T, mean, std,
+                      err, finite):
+    """Window mean (oscillating part) and std of K outputs for designs ``lo`` to ``hi - 1``
+    of a batch of B designs x S speeds (its ranges run on threads,
+    :func:`tvaopt.solvers._threads.run_rows`).
 
     Shapes: ``M, C, Kst`` (B, n, n); ``eng`` (n,); ``dk, dc`` (B, n); ``ox, ov`` (B, K, n);
     ``odk, odc, oe`` (B, K); ``omega`` (1 or B, S) [rad/s]; ``ratios, a_eng, a_drv`` (H,)
@@ -264,9 +265,10 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
     ``valid`` (B,). Writes ``mean, std, err`` (B, S, K) and ``finite``
     (B, S): False where the forcing or the start is not finite (an undamped resonance).
     """
-    B, S, K, F2 = M.shape[0], omega.shape[1], ox.shape[1], 2 * ratios.size
+    S, K, F2 = omega.shape[1], ox.shape[1], 2 * ratios.size
     Wb = omega.shape[0]
-    # forcing terms, once per speed (and per row only when rows have their own speeds)
+    # forcing terms, once per speed and call (and per row only when rows have their own
+    # speeds)
     muf = np.empty((Wb, S, F2), np.complex128)
     eff = np.empty((Wb, S, F2), np.complex128)
     rotf = np.empty((Wb, S, F2), np.complex128)
@@ -276,10 +278,9 @@ def transient_moments(M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega, ratio
         for s in range(S):
             _forcing_weights(omega[bw, s], ratios, t0, T, muf[bw, s], eff[bw, s], rotf[bw, s],
                              phff[bw, s], wff[bw, s])
-    for b in prange(B):  # designs over numba's threads; scratch arrays are per design
+    for b in range(lo, hi):  # scratch arrays are per design
         if valid[b]:
-            # (an int64 index: prange's unsigned one would unify with 0 to a float)
-            _design_moments(np.int64(b), M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega,
+            _design_moments(b, M, C, Kst, eng, dk, dc, ox, ov, odk, odc, oe, omega,
                             ratios, a_eng, a_drv, lam, V, Vinv, cz, kappa, refine, t0, T, muf,
                             eff, rotf, phff, wff, mean, std, err, finite)
         else:

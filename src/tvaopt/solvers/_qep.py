@@ -52,9 +52,7 @@ eigenvalues), sends its design to LAPACK's eigenvalues.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
-
-from tvaopt.solvers import _threads  # noqa: F401  (fork-safe threading layer first)
+from numba import njit
 
 EPS = float(np.finfo(float).eps)
 
@@ -181,10 +179,12 @@ def _backward_error(lam: complex, M: np.ndarray, C: np.ndarray, K: np.ndarray, b
     return out if np.isfinite(out) else np.nan
 
 
-@njit(cache=True, parallel=True)
-def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray,
-                    V: np.ndarray, Vinv: np.ndarray, back: np.ndarray) -> None:
-    """Eigenvectors ``V`` (B, 2n, 2n; columns of unit 2-norm) and their inverse ``Vinv`` from
+@njit(cache=True, nogil=True)
+def symmetric_modes(lo: int, hi: int, lam: np.ndarray, M: np.ndarray, C: np.ndarray,
+                    K: np.ndarray, V: np.ndarray, Vinv: np.ndarray, back: np.ndarray) -> None:
+    """For designs ``lo`` to ``hi - 1`` (a batch's ranges run on threads,
+    :func:`tvaopt.solvers._threads.run_rows`): eigenvectors ``V`` (B, 2n, 2n; columns of
+    unit 2-norm) and their inverse ``Vinv`` from
     the eigenvalues ``lam`` (B, 2n; conjugate pairs adjacent) of symmetric networks ``M, C,
     K`` (B, n, n): see the module docstring. A mode whose normalisation vanishes (a defective
     eigenvalue) gets a non-finite row of ``Vinv``. ``back`` (B,): each design's largest
@@ -192,9 +192,9 @@ def symmetric_modes(lam: np.ndarray, M: np.ndarray, C: np.ndarray, K: np.ndarray
     (\\|\\mathbf Q(\\lambda)\\|_\\infty \\|\\mathbf x\\|_\\infty)` (rounding: about 1e-16;
     NaN if not finite).
     """
-    B, m = lam.shape
+    _, m = lam.shape
     n = m // 2
-    for b in prange(B):
+    for b in range(lo, hi):
         Q = np.empty((n, n), np.complex128)
         piv = np.empty(n, np.int64)
         x = np.empty(n, np.complex128)
@@ -364,11 +364,13 @@ def _apart(lam: np.ndarray, m: int, x: complex, scale: float) -> bool:
     return True
 
 
-@njit(cache=True, parallel=True)
-def refined_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndarray,
-                        X0: np.ndarray, cm: np.ndarray, lam: np.ndarray,
+@njit(cache=True, nogil=True)
+def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.ndarray,
+                        w2: np.ndarray, X0: np.ndarray, cm: np.ndarray, lam: np.ndarray,
                         good: np.ndarray) -> None:
-    """The 2n eigenvalues ``lam`` (B, 2n) of symmetric networks ``M, C, K`` (B, n, n), each
+    """For designs ``lo`` to ``hi - 1`` (a batch's ranges run on threads,
+    :func:`tvaopt.solvers._threads.run_rows`): the 2n eigenvalues ``lam`` (B, 2n) of
+    symmetric networks ``M, C, K`` (B, n, n), each
     refined by :func:`_refine` from a mode of the undamped problem, in LAPACK's layout
     (a complex pair as :math:`\\lambda, \\bar\\lambda` with :math:`\\mathrm{Im}\\,\\lambda >
     0` first, a real eigenvalue with imaginary part 0).
@@ -385,8 +387,8 @@ def refined_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndar
     eigenvalues came out within :data:`MIN_GAP` of each other (one found twice, or a repeated
     eigenvalue): those designs need LAPACK's eigenvalues.
     """
-    B, n = w2.shape
-    for b in prange(B):
+    _, n = w2.shape
+    for b in range(lo, hi):
         Q = np.empty((n, n), np.complex128)
         piv = np.empty(n, np.int64)
         x = np.empty(n, np.complex128)

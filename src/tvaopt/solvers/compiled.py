@@ -1,8 +1,8 @@
 """The ``compiled`` solver: any network, integrated by a numba-compiled Dormand-Prince 5(4).
 
 One compiled call evaluates a whole batch of designs x speeds, rows spread over the cores
-(``numba.prange``; ``numba.set_num_threads`` limits them). Each row starts at static
-equilibrium, integrates the nonlinear equations of motion
+(:func:`tvaopt.solvers._threads.run_rows`; ``numba.set_num_threads`` limits them). Each row
+starts at static equilibrium, integrates the nonlinear equations of motion
 (:mod:`tvaopt.solvers._compiled_rhs`: couplings with the elements of the kind table, gear
 ratios, road load, the full nonlinear pendulums) with the embedded pair, step-size control
 and dense output of :class:`scipy.integrate.RK45` (:mod:`tvaopt.solvers._dopri`), and gives
@@ -17,9 +17,9 @@ collapse, a non-finite state, more than ``max_steps`` steps) raises
 the returned mask. Python-only couplings (:attr:`~tvaopt.model.couplings.Coupling.
 python_only`) cannot be compiled: use solver ``ivp``.
 
-Threads: the rows of a batch run on numba's threads (``numba.set_num_threads``), on a
-fork-safe threading layer; calls from several Python threads take turns (see
-:mod:`tvaopt.solvers._threads`).
+Threads: contiguous ranges of a batch's rows run on Python threads (the kernel releases
+the GIL; ``numba.set_num_threads`` sets how many), and calls from several Python threads run
+at once (see :mod:`tvaopt.solvers._threads`).
 
 Compilation: the kernels are cached on disk by numba (first call in a fresh environment
 about a minute, later processes load them in about a second). The cache key covers every
@@ -38,7 +38,7 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from tvaopt._validate import check_choice, check_positive
 from tvaopt.errors import InputError, SimulationError
@@ -50,7 +50,7 @@ from tvaopt.solvers import _compiled_rhs, _compiled_rows, _dopri, _network
 from tvaopt.solvers._compiled_rhs import pack
 from tvaopt.solvers._compiled_rows import integrate_row, series_row
 from tvaopt.solvers._network import encode, signal_codes
-from tvaopt.solvers._threads import KERNEL_LOCK
+from tvaopt.solvers._threads import run_rows
 
 DEFAULT_RTOL = 1e-9
 DEFAULT_ATOL = 1e-11
@@ -92,22 +92,19 @@ def kernels() -> tuple[Any, Any]:
     numba's on-disk cache is keyed on every file they inline)."""
     digest = _sources_digest()
 
-    @njit(cache=True, parallel=True, error_model="numpy")
-    def batch(omegas, iv, fvals, sc, nsig, t0, t1, dt_grid, extrema, rtol, atol, max_step,
-              max_steps):  # pragma: no cover - compiled
+    @njit(cache=True, nogil=True, error_model="numpy")
+    def batch(lo, hi, omegas, iv, fvals, sc, t0, t1, dt_grid, extrema, rtol, atol, max_step,
+              max_steps, mean, std, vmax, vmin, status):  # pragma: no cover - compiled
+        """Rows ``lo`` to ``hi - 1`` (row ``b * S + s``: design ``b`` at speed ``s``) into
+        ``mean, std, vmax, vmin`` (R, K) and ``status`` (R,)."""
         assert len(digest) > 0
         S = omegas.size
-        R = fvals.shape[0] * S
-        mean, std = np.full((R, nsig), np.nan), np.full((R, nsig), np.nan)
-        vmax, vmin = np.full((R, nsig), np.nan), np.full((R, nsig), np.nan)
-        status = np.zeros(R, dtype=np.int64)
-        for r in prange(R):
+        for r in range(lo, hi):
             b = r // S
             # private copies: threads never share an array inside the integration
             status[r] = integrate_row(omegas[r - b * S], iv.copy(), fvals[b].copy(), sc.copy(),
                                       t0, t1, dt_grid[r], extrema, rtol, atol, max_step,
                                       max_steps, mean[r], std[r], vmax[r], vmin[r])
-        return mean, std, vmax, vmin, status
 
     @njit(cache=True, error_model="numpy")
     def series(omega, iv, fvals, sc, t_eval, rtol, atol, max_step, max_steps, out_z,
@@ -260,11 +257,14 @@ def statistics(model: Drivetrain, params: Mapping[str, Any], omega: np.ndarray,
     B, S, K = next(iter(p.values())).shape[0], omega.size, len(signals)
     dt = _grid_steps(model, p, omega, scenario) if extrema else np.ones(B * S)
     batch, _ = kernels()
-    with KERNEL_LOCK:
-        mean, std, vmax, vmin, status = batch(
-            np.ascontiguousarray(omega, dtype=float), iv, fv, sc, K, scenario.t_start,
-            scenario.t_end, dt, bool(extrema), float(rtol), float(atol), float(max_step),
-            int(max_steps))
+    R = B * S
+    mean, std = np.full((R, K), np.nan), np.full((R, K), np.nan)
+    vmax, vmin = np.full((R, K), np.nan), np.full((R, K), np.nan)
+    status = np.zeros(R, dtype=np.int64)
+    run_rows(batch, R, np.ascontiguousarray(omega, dtype=float), iv, fv, sc,
+             float(scenario.t_start), float(scenario.t_end), np.ascontiguousarray(dt, float),
+             bool(extrema), float(rtol), float(atol), float(max_step), int(max_steps), mean,
+             std, vmax, vmin, status)
     failed = status != _dopri.OK
     if failed.any() and errors == "raise":
         r = int(np.flatnonzero(failed)[0])

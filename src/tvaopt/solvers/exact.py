@@ -24,11 +24,11 @@ eigenvalues from LAPACK, and the eigenvectors and their inverse from the quadrat
 problem :math:`(\\lambda^2\\mathbf M + \\lambda\\mathbf C + \\mathbf K)\\mathbf x = 0`
 (:mod:`tvaopt.solvers._qep`), checked design by design (:func:`eigen`).
 
-Threads: the kernels run the designs (moments) and rows (extrema) of a batch on numba's
-threads, the eigen-decompositions and inverses of a large batch are split over as many
-Python threads (LAPACK releases the GIL); ``numba.set_num_threads(1)`` makes it serial, with
-the same numbers (each design is computed alone either way). See
-:mod:`tvaopt.solvers._threads`.
+Threads: ranges of a batch's designs (moments, the symmetric path) and rows (extrema) run
+on Python threads, in kernels that release the GIL, and the eigen-decompositions and
+inverses of a large batch are split over as many (LAPACK releases the GIL too);
+``numba.set_num_threads(1)`` makes it serial, with the same numbers (each design is computed
+alone either way). See :mod:`tvaopt.solvers._threads`.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from tvaopt.solvers._expsum import ExpSum
 from tvaopt.solvers._forcing import Outputs, harmonic_response, harmonics, static_state
 from tvaopt.solvers._moments import EPS, transient_moments
 from tvaopt.solvers._qep import refined_eigenvalues, symmetric_modes
-from tvaopt.solvers._threads import KERNEL_LOCK, thread_map, threads
+from tvaopt.solvers._threads import run_rows, thread_map, threads
 
 MAX_EIGVEC_CONDITION = 1e10
 """Above this condition number (1-norm) of the eigenvector matrix a design is reported as
@@ -260,9 +260,8 @@ def symmetric_eigenvalues(system: LinearSystem, A: np.ndarray) -> np.ndarray:
     if starts is not None:
         w2, X0, cm, finite = starts
         f64 = np.ascontiguousarray
-        with KERNEL_LOCK:
-            refined_eigenvalues(f64(system.M), f64(system.C), f64(system.K), w2, X0, cm, lam,
-                                good)
+        run_rows(refined_eigenvalues, lam.shape[0], f64(system.M), f64(system.C),
+                 f64(system.K), w2, X0, cm, lam, good)
         good &= finite
     if not good.all():
         bad = ~good
@@ -281,8 +280,8 @@ def _symmetric_eigen(system: LinearSystem, A: np.ndarray
     Vinv = np.empty(A.shape, dtype=complex)
     back = np.empty(A.shape[0])
     f64 = np.ascontiguousarray
-    with KERNEL_LOCK:
-        symmetric_modes(lam, f64(system.M), f64(system.C), f64(system.K), V, Vinv, back)
+    run_rows(symmetric_modes, lam.shape[0], lam, f64(system.M), f64(system.C), f64(system.K),
+             V, Vinv, back)
     return lam, V, Vinv, back
 
 
@@ -411,8 +410,7 @@ def moments(system: LinearSystem, omega: np.ndarray, scenario: Scenario, out: Ou
         ratios, a_eng, a_drv, f64(lam, dtype=complex), f64(V, dtype=complex),
         f64(Vinv, dtype=complex), f64(cz, dtype=complex), f64(kappa), refine, valid & ok_static,
         float(scenario.t_start), float(scenario.duration), mean, std, err, finite)
-    with KERNEL_LOCK:
-        transient_moments(*args)
+    run_rows(transient_moments, B, *args)
     ok = valid & ok_static & finite.all(axis=1)
     with np.errstate(invalid="ignore"):
         ok &= np.all(err <= MAX_REL_ERROR, axis=(1, 2))

@@ -46,8 +46,9 @@ def _watch_parent(ppid: int, run: int) -> None:
 
 def worker_init(run: int, threads: int | None = None) -> None:
     """Initializer of every local worker process (and of the progress queue's manager): ignore
-    Ctrl-C, die with the run's process ``run``, and use ``threads`` of numba's threads (the
-    worker's share of the cores; ``None``: all).
+    Ctrl-C, die with the run's process ``run``, and let the solvers' batch calls use
+    ``threads`` threads (``numba.set_num_threads``: the worker's share of the cores;
+    ``None``: all).
 
     The kernel kills the worker when its parent dies (``PR_SET_PDEATHSIG``): the run itself,
     or with the ``forkserver`` start method the fork server, which exits with the run.
