@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -272,6 +274,62 @@ def _inverses_in_a_fork(parts: list, queue) -> None:
     from tvaopt.solvers._threads import thread_map
     numba.set_num_threads(2)  # as a worker takes its share of the cores (worker_init)
     queue.put(thread_map(np.linalg.inv, parts))
+
+
+@pytest.mark.parametrize("n_threads", [1, 2])
+def test_row_ranges_cover_every_row_once_in_order(n_threads):
+    """The ranges run_rows hands to threads: contiguous, in order, none empty, sizes within
+    one of each other, one per thread (fewer when there are fewer rows)."""
+    import numba
+
+    from tvaopt.solvers._threads import row_ranges
+    if numba.config.NUMBA_NUM_THREADS < n_threads:
+        pytest.skip("fewer cores than threads")
+    old = numba.get_num_threads()
+    numba.set_num_threads(n_threads)
+    try:
+        for rows in range(0, 12):
+            ranges = row_ranges(rows)
+            assert ranges[0][0] == 0 and ranges[-1][1] == rows
+            assert all(a[1] == b[0] for a, b in itertools.pairwise(ranges))
+            sizes = [hi - lo for lo, hi in ranges]
+            assert len(ranges) == max(1, min(n_threads, rows))
+            assert rows == 0 or min(sizes) >= 1
+            assert max(sizes) - min(sizes) <= 1
+    finally:
+        numba.set_num_threads(old)
+
+
+def test_run_rows_writes_every_row_and_raises_a_ranges_error():
+    """Each row written by the range that holds it, on any number of threads; an error raised
+    in one range's thread is raised to the caller, not lost."""
+    import numba
+
+    from tvaopt.solvers._threads import run_rows
+    out = np.full(7, -1.0)
+
+    def kernel(lo, hi, scale, dst):
+        for r in range(lo, hi):
+            dst[r] = scale * r
+
+    def failing(lo, hi, dst):
+        if lo > 0:
+            raise RuntimeError(f"range {lo}-{hi}")
+        dst[lo:hi] = 1.0
+
+    old = numba.get_num_threads()
+    try:
+        for n in sorted({1, numba.config.NUMBA_NUM_THREADS}):
+            numba.set_num_threads(n)
+            out[:] = -1.0
+            run_rows(kernel, 7, 2.0, out)
+            np.testing.assert_array_equal(out, 2.0 * np.arange(7))
+        if numba.config.NUMBA_NUM_THREADS >= 2:
+            numba.set_num_threads(2)
+            with pytest.raises(RuntimeError, match="range 3-7"):
+                run_rows(failing, 7, out)
+    finally:
+        numba.set_num_threads(old)
 
 
 def test_a_forked_worker_makes_its_own_thread_pool():
