@@ -48,6 +48,10 @@ def test_vanishing_first_stage_is_the_linear_dmf_with_the_second_slope(solver):
     (300.0, 0.01, 40000.0),    # T > k1 theta1 = 127 N m: in stage 2
     (600.0, 0.005, 25000.0),   # deep in stage 2
     (100.0, 0.01, 40000.0),    # T < k1 theta1: stage 1 only, T / k1
+    # an end stop: a hair of free play, then a stage 1e4 times stiffer. Newton's first steps
+    # (stage 1's tangent) overshoot it 470-fold, so the static start's line search must take
+    # steps of 2^-9 to 2^-13 of them (its sufficient-decrease test scaled by the step)
+    (600.0, 1e-4, 1e4 * NOMINAL["k1"]),
 ])
 @solvers
 def test_static_twist_under_constant_torque(T, theta1, k2, solver):
