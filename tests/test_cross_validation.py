@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
-from tvaopt.model import dmf, dmf_tmd
+from tvaopt.model import EngineOrder, EngineTorque, dmf, dmf_tmd
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, simulate
 
@@ -56,7 +56,6 @@ def test_long_window_exact_equals_steady(model, design):
 
 
 def test_steady_with_two_orders_matches_exact_long_window():
-    from tvaopt.model import EngineOrder, EngineTorque
     eng = EngineTorque(300.0, (EngineOrder(3.0, 500.0, 0.0), EngineOrder(1.5, 120.0, 0.4)))
     ms = ["std_Tg", "ptp_Tg"]
     st, _ = evaluate(dmf(), NOMINAL, [900, 1700], ms, scenario=Scenario(engine=eng),
@@ -87,6 +86,19 @@ def test_drive_oscillation_cross_checked():
     iv, _ = evaluate(dmf(), NOMINAL, [1000, 1600], ms, scenario=sc, solver="ivp", **TIGHT)
     for m in ms:
         np.testing.assert_allclose(ex[m], iv[m], rtol=1e-6, err_msg=m)
+
+
+@pytest.mark.parametrize("solver", ["exact", "ivp"])
+def test_a_signal_at_rest_has_its_value_as_extrema(solver):
+    """No engine torque at all (mean and orders zero): every state stays exactly at the
+    static state 0, so each signal is a constant, and its max and min are that value, its
+    ptp 0 (an exactly flat grid, where every sample ties with the maximum)."""
+    rest = Scenario(engine=EngineTorque(0.0, (EngineOrder(3.0, 0.0, 0.0),)))
+    ms = ["max_Tg", "min_Tg", "ptp_Tg", "ptp_twist", "max_Tf"]
+    v, ok = evaluate(dmf(), NOMINAL, [1000.0], ms, scenario=rest, solver=solver)
+    assert ok.all()
+    for m in ms:
+        assert v[m][0, 0] == 0.0, m
 
 
 def test_ivp_extrema_do_not_depend_on_a_coarse_sample_rate():
