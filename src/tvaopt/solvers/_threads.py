@@ -11,9 +11,11 @@ the numbers do not depend on it. A kernel holds no lock: calls from several Pyth
 
 Why not ``numba.prange``: a parallel kernel costs numba's parfor passes and a gufunc at
 compile time, about a third of the compile time of the solvers' kernels (measured with
-numba's compile events, empty cache: 62 of 184 s of CPU for the five batch kernels' own
-bodies), paid by every fresh install and every process of a cold test run; a thread pool
-that exists anyway does the same split at run time for a few tens of microseconds a call.
+numba's compile events, empty cache, under a mutation run's load: 62 of 184 s of CPU for
+the five batch kernels' own bodies; 101 against 148 s for all the solvers' kernels, serial
+against ``prange``), paid by every fresh install and every process of a cold test run; a
+thread pool that exists anyway does the same split at run time for a few tens of
+microseconds a call.
 
 numba's threading layer is still set to a fork-safe one (numba's ``"forksafe"`` selection:
 TBB if installed, else the built-in workqueue) unless ``NUMBA_THREADING_LAYER`` chooses:
