@@ -13,6 +13,7 @@ from tvaopt.model import dmf, dmf_cpva, dmf_tmd, from_dict
 from tvaopt.model.excitation import EngineOrder, EngineTorque, LoadDrive
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, exact
+from tvaopt.solvers._expsum import phi1
 from tvaopt.solvers._forcing import Outputs
 from tvaopt.solvers._moments import SERIES_RADIUS, _solve, pair_weight, phi1_of, term_sizes
 
@@ -49,6 +50,19 @@ def test_phi1_series_branch_matches_expm1():
         ulps = 3 if abs(xi) < SERIES_RADIUS else 12
         assert abs(phi1_of(xi, np.exp(xi)) - ref) <= ulps * 2.3e-16 * abs(ref)
     assert phi1_of(0j, 1 + 0j) == 1.0
+
+
+def test_numpy_phi1_small_branch_is_the_series():
+    """The NumPy oracle's ``phi1`` below |z| = 1e-8: 1 + z/2 (the next term, z^2/6, is under
+    2e-17), against the quotient above the switch and exactly 1 at 0."""
+    rng = np.random.default_rng(5)
+    z = np.geomspace(1e-14, 0.99e-8, 50) * np.exp(1j * rng.uniform(0, 2 * np.pi, 50))
+    got = phi1(z)
+    series = 1 + z / 2 + z**2 / 6
+    assert np.all(np.abs(got - series) <= 2.3e-16)  # |phi1| is 1 to 1e-8: an ulp of it
+    big = np.array([2e-8, 1e-3 + 2e-3j, -1.5 + 4j])
+    np.testing.assert_allclose(phi1(big), np.expm1(big) / big, rtol=1e-15)
+    assert phi1(np.array([0j]))[0] == 1.0
 
 
 def _band_noise(n: int, bw: int, scale: float, rng: np.random.Generator) -> np.ndarray:

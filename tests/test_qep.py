@@ -177,6 +177,22 @@ def test_a_non_symmetric_system_takes_the_full_decomposition(monkeypatch):
                                atol=1e-12 * np.abs(A).max())
 
 
+@pytest.mark.parametrize("dof", [exact.SYMMETRIC_MIN_DOF - 1, exact.SYMMETRIC_MIN_DOF])
+def test_symmetric_networks_of_the_minimum_size_and_up_take_the_symmetric_path(dof, monkeypatch):
+    """The documented threshold: ``SYMMETRIC_MIN_DOF`` dof or more take the symmetric path,
+    fewer take LAPACK's; both give eigenpairs of A."""
+    system = from_dict(chain(dof)).assemble(chain_designs(dof, 3, 7))
+    assert system.dof == dof and exact._symmetric(system)
+    called = []
+    real = exact._symmetric_eigen
+    monkeypatch.setattr(exact, "_symmetric_eigen", lambda *a: called.append(1) or real(*a))
+    lam, V, _, ok = exact.eigen(system)
+    assert ok.all() and bool(called) == (dof >= exact.SYMMETRIC_MIN_DOF)
+    A = system.state_matrix()
+    np.testing.assert_allclose(np.abs(A @ V - V * lam[:, None, :]).max(), 0.0,
+                               atol=1e-12 * np.abs(A).max())
+
+
 def test_bandwidth_is_the_farthest_non_zero_entry_from_the_diagonal():
     n = 6
     M, C, K = np.eye(n), np.zeros((n, n)), np.zeros((n, n))
