@@ -307,6 +307,9 @@ REFINED_CASES = {
     "heavily damped chain of 16": lambda: (from_dict(chain(16)),
                                            chain_designs(16, 40, 12, c_max=500.0)),
     "repeated pair": lambda: (from_dict(triplet_absorbers()), {}),
+    # 11 of these 200 designs have a pair that two starts converge to (close undamped modes
+    # coupled by damping): the pair it hides is recovered from the traces (_hidden_pair)
+    "benchmark chain of 16": lambda: (from_dict(chain(16)), chain_designs(16, 200, 22)),
     # overdamped modes the refinement keeps: real starts (modal damping ratio 1 to 2), complex
     # starts that land on the real axis, real starts that leave it
     "moderately overdamped chain": lambda: (from_dict(chain(4)),
@@ -385,11 +388,75 @@ def test_a_nearly_repeated_slow_pair_is_flagged_by_the_networks_scale():
 
 def test_refined_eigenvalues_of_the_benchmark_chains_need_lapack_rarely():
     """The path pays off only if most designs converge: of 200 designs of the chains of 8
-    and 16 in ``benchmarks/bench_kernels.py``'s ranges, at least 90% need no LAPACK."""
+    and 16 in ``benchmarks/bench_kernels.py``'s ranges, at least 98% need no LAPACK (100% and
+    99%; 99% and 94.5% before a pair found twice was recovered from the traces)."""
     for n, seed in ((8, 21), (16, 22)):
         system = from_dict(chain(n)).assemble(chain_designs(n, 200, seed))
         _, good = _refine(system)
-        assert good.mean() >= 0.9, (n, good.mean())
+        assert good.mean() >= 0.98, (n, good.mean())
+
+
+def _leave_out(up: np.ndarray, p: int, rows: int, b: int) -> np.ndarray:
+    """(rows, 2n) eigenvalues with row ``b`` holding the pairs ``up`` (n,) but pair ``p``,
+    each as lambda, conj(lambda), and two empty slots at the end."""
+    lam = np.zeros((rows, 2 * up.size), complex)
+    rest = np.delete(up, p)
+    lam[b, :-2] = np.column_stack([rest, rest.conj()]).ravel()
+    return lam
+
+
+@pytest.mark.parametrize("n", [5, 16])
+def test_a_missing_pair_is_recovered_from_the_traces(n):
+    """``_hidden_pair`` against LAPACK: each complex pair of a design in turn left out of
+    LAPACK's eigenvalues, the other 2n - 2 given, comes back to 1e-12 of the largest
+    (its start from tr A and tr A^2, refined from the shape of the undamped mode nearest
+    it)."""
+    from tvaopt.solvers._qep import _hidden_pair
+    system = from_dict(chain(n)).assemble(chain_designs(n, 4, 40 + n))
+    w2, X0, cm, finite = exact._undamped_modes(system)
+    assert finite.all()
+    ref = np.linalg.eigvals(system.state_matrix())
+    Q, piv = np.empty((n, n), complex), np.empty(n, np.int64)
+    x, y = np.empty(n, complex), np.empty(n, complex)
+    for b in range(system.batch):
+        up = ref[b][ref[b].imag > 0]
+        assert up.size == n  # every mode underdamped: n pairs
+        scale = np.abs(ref[b]).max()
+        for p in range(n):
+            lam = _leave_out(up, p, system.batch, b)
+            j = int(np.argmin(np.abs(np.sqrt(w2[b]) - abs(up[p]))))
+            assert _hidden_pair(b, j, system.M, system.C, system.K, w2, X0, cm, lam, 1, scale,
+                                Q, piv, x, y), (b, p)
+            assert abs(lam[b, -2] - up[p]) <= 1e-12 * scale, (b, p, lam[b, -2], up[p])
+            assert lam[b, -2].imag > 0 and lam[b, -1] == np.conj(lam[b, -2])
+
+
+def test_a_repeated_pair_left_out_once_is_flagged():
+    """Three identical tuned masses: their two anti-phase motions share one pair. With one copy
+    of it left out, the traces point back at the copy given, so the design is flagged for
+    LAPACK (one eigenvector for two eigenvalues would not invert)."""
+    from tvaopt.solvers._qep import _hidden_pair
+    system = from_dict(triplet_absorbers()).assemble({})
+    n = system.dof
+    w2, X0, cm, _ = exact._undamped_modes(system)
+    ref = np.linalg.eigvals(system.state_matrix())[0]
+    up = ref[ref.imag > 0]
+    d = np.where(np.eye(up.size, dtype=bool), np.inf, np.abs(up[:, None] - up[None, :]))
+    p, q = np.unravel_index(np.argmin(d), d.shape)
+    assert d[p, q] <= 1e-10 * abs(up[p])  # repeated to rounding
+    lam = _leave_out(up, p, 1, 0)
+    j = int(np.argmin(np.abs(np.sqrt(w2[0]) - abs(up[p]))))
+    Q, piv = np.empty((n, n), complex), np.empty(n, np.int64)
+    x, y = np.empty(n, complex), np.empty(n, complex)
+    bw = int(bandwidth(system.M[0], system.C[0], system.K[0]))
+    assert not _hidden_pair(0, j, system.M, system.C, system.K, w2, X0, cm, lam, bw,
+                            np.abs(ref).max(), Q, piv, x, y)
+    other = int(np.argmax(np.abs(up - up[p])))  # a simple pair comes back
+    lam = _leave_out(up, other, 1, 0)
+    j = int(np.argmin(np.abs(np.sqrt(w2[0]) - abs(up[other]))))
+    assert _hidden_pair(0, j, system.M, system.C, system.K, w2, X0, cm, lam, bw,
+                        np.abs(ref).max(), Q, piv, x, y)
+    assert abs(lam[0, -2] - up[other]) <= 1e-12 * np.abs(ref).max()
 
 
 def test_undamped_modes_of_a_non_diagonal_mass_matrix_and_of_bad_designs():

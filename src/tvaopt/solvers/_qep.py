@@ -364,6 +364,80 @@ def _apart(lam: np.ndarray, m: int, x: complex, scale: float) -> bool:
     return True
 
 
+@njit(cache=True)
+def _hidden_pair(b: int, j: int, M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndarray,
+                 X0: np.ndarray, cm: np.ndarray, lam: np.ndarray, bw: int, scale: float,
+                 Q: np.ndarray, piv: np.ndarray, x: np.ndarray, y: np.ndarray) -> bool:
+    """The one complex pair missing from design ``b``'s ``lam[b, :2n - 2]`` (mode ``j``'s
+    start found an eigenvalue found before), from two trace identities of the state matrix
+    :math:`\\mathbf A` (Eq. 2), refined by :func:`_refine` from mode ``j``'s shape; stored in
+    ``lam[b, 2n - 2:]``. False if that fails: the design takes LAPACK's eigenvalues.
+
+    With the mass-normalised undamped modes :math:`\\boldsymbol\\Phi` (``X0``,
+    :math:`\\boldsymbol\\Phi^T\\mathbf M\\boldsymbol\\Phi = \\mathbf I`, so
+    :math:`\\mathbf M^{-1} = \\boldsymbol\\Phi\\boldsymbol\\Phi^T`), the modal damping
+    matrix :math:`\\mathbf C_m = \\boldsymbol\\Phi^T\\mathbf C\\boldsymbol\\Phi` and
+    :math:`\\omega_k^2` (``w2``):
+
+    .. math::
+
+        \\sum_i \\lambda_i = \\mathrm{tr}\\,\\mathbf A = -\\mathrm{tr}(\\mathbf M^{-1}
+        \\mathbf C) = -\\sum_k c_k, \\qquad
+        \\sum_i \\lambda_i^2 = \\mathrm{tr}\\,\\mathbf A^2 = \\mathrm{tr}(\\mathbf M^{-1}
+        \\mathbf C)^2 - 2\\,\\mathrm{tr}(\\mathbf M^{-1}\\mathbf K) = \\|\\mathbf C_m\\|_F^2
+        - 2\\sum_k \\omega_k^2
+
+    (:math:`\\mathbf A^2 = [[-\\mathbf M^{-1}\\mathbf K, -\\mathbf M^{-1}\\mathbf C],
+    [\\ldots, (\\mathbf M^{-1}\\mathbf C)^2 - \\mathbf M^{-1}\\mathbf K]]`). What the
+    2n - 2 found eigenvalues leave of the two sums is :math:`2\\,\\mathrm{Re}\\,\\lambda`
+    and :math:`2(\\mathrm{Re}^2\\lambda - \\mathrm{Im}^2\\lambda)` of the missing pair.
+    The sums cancel to about :math:`\\epsilon \\sum_i |\\lambda_i|^2`. In the 9 designs of
+    100 of ``benchmarks/bench_kernels.py``'s chain of 16 where a pair is found twice (two
+    close undamped modes coupled by the damping, both of whose starts converge to one of the
+    pair), the start came within 4e-15 of the missing eigenvalue (relative; LAPACK's as the
+    reference), and the refined pair within 3e-15. A pair found twice because it is repeated
+    is found a third time here, and flagged.
+    """
+    n = w2.shape[1]
+    m = 2 * n - 2
+    s1 = 0.0
+    s2 = 0.0
+    for k in range(n):
+        s1 -= cm[b, k]
+        s2 -= 2.0 * w2[b, k]
+    for i in range(m):  # conjugate pairs and real eigenvalues: the sums are real
+        s1 -= lam[b, i].real
+        s2 -= (lam[b, i] * lam[b, i]).real
+    CX = np.zeros((n, n))
+    for r in range(n):
+        for c in range(max(0, r - bw), min(n, r + bw + 1)):
+            for q in range(n):
+                CX[r, q] += C[b, r, c] * X0[b, c, q]
+    for p in range(n):
+        for q in range(n):
+            acc = 0.0
+            for r in range(n):
+                acc += X0[b, r, p] * CX[r, q]
+            s2 += acc * acc
+    re = 0.5 * s1
+    im2 = re * re - 0.5 * s2
+    if not im2 > 0:
+        return False  # no complex pair missing (or rounding): LAPACK's
+    for r in range(n):
+        x[r] = X0[b, r, j]
+    l1, _, code = _refine(complex(re, np.sqrt(im2)), x, M[b], C[b], K[b], bw, scale, False,
+                          Q, piv, y)
+    if (code != _CONVERGED or abs(l1.imag) <= REAL_TOL * (abs(l1) + scale)
+            or not _apart(lam[b], m, l1, scale)
+            or 2.0 * abs(l1.imag) <= MIN_GAP * (abs(l1) + scale)):
+        return False
+    if l1.imag < 0:
+        l1 = np.conj(l1)
+    lam[b, m] = l1
+    lam[b, m + 1] = np.conj(l1)
+    return True
+
+
 @njit(cache=True, nogil=True)
 def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.ndarray,
                         w2: np.ndarray, X0: np.ndarray, cm: np.ndarray, lam: np.ndarray,
@@ -381,11 +455,13 @@ def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.nd
     two eigenvalues: a complex pair (refined once, the conjugate taken), or two real ones
     (each refined, the second from the other root of the first one's Rayleigh functional; a
     complex start that lands on the real axis, :data:`REAL_TOL`, is such a pair; a real start
-    that leaves it continues as a complex pair). ``good[b]`` is False for a design with a
+    that leaves it continues as a complex pair). A complex pair found a second time (by a
+    later start) leaves one pair missing, which :func:`_hidden_pair` recovers from the traces
+    of the state matrix once the other modes are in. ``good[b]`` is False for a design with a
     rigid-body mode (:data:`RIGID_RATIO`) or a heavily damped one (:data:`ZETA_MAX`), where a
-    start did not converge, or where two
-    eigenvalues came out within :data:`MIN_GAP` of each other (one found twice, or a repeated
-    eigenvalue): those designs need LAPACK's eigenvalues.
+    start did not converge, where two eigenvalues came out within :data:`MIN_GAP` of each
+    other other than that once (a repeated eigenvalue, or a second pair found twice), or where
+    the recovery failed: those designs need LAPACK's eigenvalues.
     """
     _, n = w2.shape
     for b in range(lo, hi):
@@ -405,6 +481,7 @@ def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.nd
         good[b] = (np.isfinite(scale) and scale > 0 and wmin > RIGID_RATIO * wmax
                    and not heavy)
         m = 0
+        twice = -1  # the mode whose start found an eigenvalue found before (a hidden pair)
         for j in range(n):
             if not good[b]:
                 break
@@ -429,6 +506,9 @@ def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.nd
             if not real and abs(l1.imag) <= REAL_TOL * (abs(l1) + scale):
                 l1 = complex(l1.real, 0.0)  # an overdamped pair: two real eigenvalues
                 real = True
+            if not real and twice < 0 and not _apart(lam[b], m, l1, scale):
+                twice = j  # found before: the pair it hides is recovered once all are in
+                continue
             if not _apart(lam[b], m, l1, scale) or (
                     not real and 2.0 * abs(l1.imag) <= MIN_GAP * (abs(l1) + scale)):
                 good[b] = False  # found before (stop at once), or a pair nearly repeated
@@ -451,3 +531,5 @@ def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.nd
                 break
             lam[b, m] = l2
             m += 1
+        if good[b] and twice >= 0:
+            good[b] = _hidden_pair(b, twice, M, C, K, w2, X0, cm, lam, bw, scale, Q, piv, x, y)
