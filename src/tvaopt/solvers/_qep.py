@@ -44,9 +44,11 @@ The eigenvalues themselves (:func:`refined_eigenvalues`) start from the undamped
 :math:`\\mathbf K\\boldsymbol\\phi_j = \\omega_j^2\\mathbf M\\boldsymbol\\phi_j` (a symmetric
 eigenproblem of n, against LAPACK's nonsymmetric one of 2n for the state matrix) with the
 modal damping :math:`c_j = \\boldsymbol\\phi_j^T\\mathbf C\\boldsymbol\\phi_j`, and are
-refined one by one by Rayleigh functional iteration in the banded factorisation above. A
-start that does not converge, or two that meet (heavy non-proportional damping, repeated
-eigenvalues), sends its design to LAPACK's eigenvalues.
+refined one by one by Rayleigh functional iteration in the banded factorisation above. Two
+starts that meet on one complex pair (close modes coupled by the damping) leave one pair
+missing, which :func:`_hidden_pair` recovers from the traces of the state matrix. A start
+that does not converge, or starts that meet otherwise (heavy non-proportional damping,
+repeated eigenvalues, a second pair found twice), send their design to LAPACK's eigenvalues.
 """
 
 from __future__ import annotations
