@@ -168,3 +168,20 @@ def test_design_rows_are_checked_relative_to_each_inputs_scale():
     XJ[5, 1] += 1e-6  # 1e-5 of the inertia's scale: not the design
     with pytest.raises(InputError, match=r"X\[5, 1\]"):
         mdr.analyze(problem, XJ, Y)
+
+
+def test_a_weak_input_keeps_its_variance_and_an_idle_one_gets_zero():
+    """Only a cut flat to rounding is set to V_k = 0 (``CONSTANT_RTOL``^2 = 1e-24): an input
+    with a real but tiny effect, F = (1 + x1)(1 + e x2) with e = 1e-7 (V_2 = (e^2 / 12) /
+    (1 + e / 2)^2 = 8.3e-16, x2 uniform on [0, 1]), keeps its V and its indices; an input F
+    does not depend on gets exactly 0."""
+    X = mdr.sample(PROBLEM, N=6)
+    e = 1e-7
+    S = mdr.analyze(PROBLEM, X, (1.0 + X[:, 0]) * (1.0 + e * X[:, 1]))
+    V = np.ravel(S["V"])
+    V1 = 0.2**2 / 2.0**2  # Var(1 + x1) / E[1 + x1]^2, x1 ~ N(1, 0.2)
+    assert V[0] == pytest.approx(V1, rel=1e-12)
+    assert V[1] == pytest.approx((e**2 / 12) / (1 + e / 2) ** 2, rel=1e-6, abs=0)
+    assert V[2] == 0.0
+    ST = V[1] * (1 + V1) / ((1 + V1) * (1 + V[1]) - 1)
+    assert np.ravel(S["ST"])[1] == pytest.approx(ST, rel=1e-6, abs=0)
