@@ -405,14 +405,18 @@ def _leave_out(up: np.ndarray, p: int, rows: int, b: int) -> np.ndarray:
     return lam
 
 
-@pytest.mark.parametrize("n", [5, 16])
-def test_a_missing_pair_is_recovered_from_the_traces(n):
+@pytest.mark.parametrize(("n", "slow"), [(5, 1.0), (16, 1.0), (5, 1e-3)])
+def test_a_missing_pair_is_recovered_from_the_traces(n, slow):
     """``_hidden_pair`` against LAPACK: each complex pair of a design in turn left out of
     LAPACK's eigenvalues, the other 2n - 2 given, comes back to 1e-12 of the largest
     (its start from tr A and tr A^2, refined from the shape of the undamped mode nearest
-    it)."""
+    it); also for a network ``slow`` times slower (stiffnesses times slow^2, dampings times
+    slow: the eigenvalues times slow, down to 0.03 rad/s), whose pairs' Im^2 are of order 1e-3
+    to 10, so the start must come from the sums alone."""
     from tvaopt.solvers._qep import _hidden_pair
-    system = from_dict(chain(n)).assemble(chain_designs(n, 4, 40 + n))
+    d = chain_designs(n, 4, 40 + n)
+    d = {k: v * (slow**2 if k[0] == "k" else slow if k[0] == "c" else 1.0) for k, v in d.items()}
+    system = from_dict(chain(n)).assemble(d | {"kv": 1e5 * slow**2, "cv": 0.1 * slow})
     w2, X0, cm, finite = exact._undamped_modes(system)
     assert finite.all()
     ref = np.linalg.eigvals(system.state_matrix())
