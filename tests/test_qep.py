@@ -408,12 +408,12 @@ def _leave_out(up: np.ndarray, p: int, rows: int, b: int) -> np.ndarray:
 @pytest.mark.parametrize(("n", "slow"), [(5, 1.0), (16, 1.0), (5, 1e-3)])
 def test_a_missing_pair_is_recovered_from_the_traces(n, slow):
     """``_hidden_pair`` against LAPACK: each complex pair of a design in turn left out of
-    LAPACK's eigenvalues, the other 2n - 2 given, comes back to 1e-12 of the largest
-    (its start from tr A and tr A^2, refined from the shape of the undamped mode nearest
-    it); also for a network ``slow`` times slower (stiffnesses times slow^2, dampings times
-    slow: the eigenvalues times slow, down to 0.03 rad/s), whose pairs' Im^2 are of order 1e-3
-    to 10, so the start must come from the sums alone."""
-    from tvaopt.solvers._qep import _hidden_pair
+    LAPACK's eigenvalues, the other 2n - 2 given, comes back to 1e-12 of the largest (its
+    start from tr A and tr A^2, ``_missing_pair``, to 1e-12 already; then refined from the
+    shape of the undamped mode nearest it); also for a network ``slow`` times slower
+    (stiffnesses times slow^2, dampings times slow: the eigenvalues times slow, down to 0.03
+    rad/s), whose pairs' Im^2 are of order 1e-3 to 10."""
+    from tvaopt.solvers._qep import _hidden_pair, _missing_pair
     d = chain_designs(n, 4, 40 + n)
     d = {k: v * (slow**2 if k[0] == "k" else slow if k[0] == "c" else 1.0) for k, v in d.items()}
     system = from_dict(chain(n)).assemble(d | {"kv": 1e5 * slow**2, "cv": 0.1 * slow})
@@ -428,6 +428,9 @@ def test_a_missing_pair_is_recovered_from_the_traces(n, slow):
         scale = np.abs(ref[b]).max()
         for p in range(n):
             lam = _leave_out(up, p, system.batch, b)
+            re, im2 = _missing_pair(b, system.C, w2, X0, cm, lam, 1)
+            start = complex(re, np.sqrt(im2))
+            assert abs(start - up[p]) <= 1e-12 * scale, (b, p, start, up[p])  # the sums alone
             j = int(np.argmin(np.abs(np.sqrt(w2[b]) - abs(up[p]))))
             assert _hidden_pair(b, j, system.M, system.C, system.K, w2, X0, cm, lam, 1, scale,
                                 Q, piv, x, y), (b, p)

@@ -367,6 +367,36 @@ def _apart(lam: np.ndarray, m: int, x: complex, scale: float) -> bool:
 
 
 @njit(cache=True)
+def _missing_pair(b: int, C: np.ndarray, w2: np.ndarray, X0: np.ndarray, cm: np.ndarray,
+                  lam: np.ndarray, bw: int) -> tuple[float, float]:
+    """:math:`\\mathrm{Re}\\,\\lambda` and :math:`\\mathrm{Im}^2\\lambda` of the pair missing
+    from design ``b``'s ``lam[b, :2n - 2]``, from the trace identities of :func:`_hidden_pair`
+    (:math:`\\mathrm{Im}^2 \\le 0`: what is missing is not a complex pair)."""
+    n = w2.shape[1]
+    s1 = 0.0  # what is left of tr A
+    s2 = 0.0  # what is left of tr A^2
+    for k in range(n):
+        s1 -= cm[b, k]
+        s2 -= 2.0 * w2[b, k]
+    for i in range(2 * n - 2):  # conjugate pairs and real eigenvalues: the sums are real
+        s1 -= lam[b, i].real
+        s2 -= (lam[b, i] * lam[b, i]).real
+    CX = np.zeros((n, n))
+    for r in range(n):
+        for c in range(max(0, r - bw), min(n, r + bw + 1)):
+            for q in range(n):
+                CX[r, q] += C[b, r, c] * X0[b, c, q]
+    for p in range(n):
+        for q in range(n):
+            acc = 0.0
+            for r in range(n):
+                acc += X0[b, r, p] * CX[r, q]
+            s2 += acc * acc
+    re = 0.5 * s1
+    return re, re * re - 0.5 * s2
+
+
+@njit(cache=True)
 def _hidden_pair(b: int, j: int, M: np.ndarray, C: np.ndarray, K: np.ndarray, w2: np.ndarray,
                  X0: np.ndarray, cm: np.ndarray, lam: np.ndarray, bw: int, scale: float,
                  Q: np.ndarray, piv: np.ndarray, x: np.ndarray, y: np.ndarray) -> bool:
@@ -402,27 +432,7 @@ def _hidden_pair(b: int, j: int, M: np.ndarray, C: np.ndarray, K: np.ndarray, w2
     """
     n = w2.shape[1]
     m = 2 * n - 2
-    s1 = 0.0
-    s2 = 0.0
-    for k in range(n):
-        s1 -= cm[b, k]
-        s2 -= 2.0 * w2[b, k]
-    for i in range(m):  # conjugate pairs and real eigenvalues: the sums are real
-        s1 -= lam[b, i].real
-        s2 -= (lam[b, i] * lam[b, i]).real
-    CX = np.zeros((n, n))
-    for r in range(n):
-        for c in range(max(0, r - bw), min(n, r + bw + 1)):
-            for q in range(n):
-                CX[r, q] += C[b, r, c] * X0[b, c, q]
-    for p in range(n):
-        for q in range(n):
-            acc = 0.0
-            for r in range(n):
-                acc += X0[b, r, p] * CX[r, q]
-            s2 += acc * acc
-    re = 0.5 * s1
-    im2 = re * re - 0.5 * s2
+    re, im2 = _missing_pair(b, C, w2, X0, cm, lam, bw)
     if not im2 > 0:
         return False  # no complex pair missing (or rounding): LAPACK's
     for r in range(n):
