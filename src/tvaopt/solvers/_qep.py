@@ -472,8 +472,8 @@ def refined_eigenvalues(lo: int, hi: int, M: np.ndarray, C: np.ndarray, K: np.nd
     of the state matrix once the other modes are in. ``good[b]`` is False for a design with a
     rigid-body mode (:data:`RIGID_RATIO`) or a heavily damped one (:data:`ZETA_MAX`), where a
     start did not converge, where two eigenvalues came out within :data:`MIN_GAP` of each
-    other other than that once (a repeated eigenvalue, or a second pair found twice), or where
-    the recovery failed: those designs need LAPACK's eigenvalues.
+    other in any other way (a repeated eigenvalue, or a second pair found twice), or where the
+    recovery failed: those designs need LAPACK's eigenvalues.
     """
     _, n = w2.shape
     for b in range(lo, hi):
