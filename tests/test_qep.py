@@ -398,10 +398,12 @@ def test_refined_eigenvalues_of_the_benchmark_chains_need_lapack_rarely():
 
 def _leave_out(up: np.ndarray, p: int, rows: int, b: int) -> np.ndarray:
     """(rows, 2n) eigenvalues with row ``b`` holding the pairs ``up`` (n,) but pair ``p``,
-    each as lambda, conj(lambda), and two empty slots at the end."""
+    each as lambda, conj(lambda), and two empty slots at the end, NaN (they must not be read:
+    in ``refined_eigenvalues`` they are uninitialised memory)."""
     lam = np.zeros((rows, 2 * up.size), complex)
     rest = np.delete(up, p)
     lam[b, :-2] = np.column_stack([rest, rest.conj()]).ravel()
+    lam[b, -2:] = np.nan
     return lam
 
 
