@@ -93,10 +93,14 @@ def test_epicycloidal_path_is_tautochronic(A):
     assert _free("epicycloidal", A) == pytest.approx(3.0 * 100.0, rel=1e-6)
 
 
-def test_free_motion_conserves_energy():
+@pytest.mark.parametrize("path", ["circular", "epicycloidal"])
+def test_free_motion_conserves_energy(path):
     """Host free to turn (no spring, no damper, no engine torque) and an undamped pendulum:
-    T = J w^2/2 + m (r^2 phi'^2 + 2 B w phi' + A w^2)/2 stays constant."""
-    model = host_with_pendulum(3.0, J=0.05, k=0.0, c=0.0)
+    T = J w^2/2 + m (r^2 phi'^2 + 2 B w phi' + A w^2)/2 stays constant, with A and B written
+    out here from the module docstring's paths (pivot radius R = n^2 r, vertex R0 = R + r),
+    not taken from ``path_terms``: a wrong A or B in the equations of motion (say the
+    epicycloid's A without its R0^2, whose slope A' is the same) breaks the balance."""
+    model = host_with_pendulum(3.0, J=0.05, path=path, k=0.0, c=0.0)
     sc = tvaopt.Scenario.from_dict({"engine": {"mean": 0.0, "orders": [{"order": 3.0,
                                                                         "amplitude": 0.0}]}})
     p = model.resolve({})
@@ -106,15 +110,24 @@ def test_free_motion_conserves_energy():
     z0[1], z0[3] = 0.7, 5.0  # pendulum angle [rad] and rate [rad/s]
     sol = solve_ivp(lambda t, z: rhs(t, z)[0], (0, 0.4), z0, dense_output=True, **TIGHT)
     m, r, n = 2.0, 0.02, 3.0
+    R = n * n * r
+    R0 = R + r
 
     def energy(z):
         phi, w, dphi = z[1], omega + z[2], z[3]
-        A, _, B, _ = path_terms.py_func(0, phi, r, n)
+        if path == "circular":
+            A = R * R + r * r + 2 * R * r * np.cos(phi)
+            B = r * r + R * r * np.cos(phi)
+        else:
+            A = R0 * R0 - n * n * r * r * phi * phi
+            B = r * np.sqrt(R0 * R0 - n * n * (1 + n * n) * r * r * phi * phi)
         return 0.5 * 0.05 * w**2 + 0.5 * m * (r * r * dphi**2 + 2 * B * w * dphi + A * w**2)
 
-    e = np.array([energy(sol.sol(t)) for t in np.linspace(0, 0.4, 2001)])
+    z = sol.sol(np.linspace(0, 0.4, 2001))
+    e = np.array([energy(z[:, i]) for i in range(z.shape[1])])
     assert np.ptp(e) <= 1e-8 * e[0]
-    assert np.ptp(sol.sol(np.linspace(0, 0.4, 2001))[2]) > 1e-3  # the host does exchange energy
+    assert np.ptp(z[2]) > 1e-3  # the host does exchange energy
+    assert np.max(np.abs(z[1])) > 0.5  # a large swing: A and B far from their vertex values
 
 
 @pytest.mark.parametrize(("solver", "options"), [
