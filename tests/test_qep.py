@@ -17,7 +17,8 @@ from helpers import chain, chain_designs
 from tvaopt.model import from_dict
 from tvaopt.solvers import evaluate, exact
 from tvaopt.solvers._moments import _solve, conjugate_partners
-from tvaopt.solvers._qep import bandwidth, symmetric_modes
+from tvaopt.solvers._qep import MIN_GAP, _apart, _factor, bandwidth, symmetric_modes
+from tvaopt.solvers._qep import _solve as qep_solve
 
 SPEEDS = np.linspace(600, 2000, 8)
 
@@ -218,6 +219,53 @@ def test_banded_solve_equals_lapack(bw):
         X = np.empty(n, complex)
         _solve(Z.copy(), F.copy(), X, bw)
         np.testing.assert_allclose(X, np.linalg.solve(Z, F), rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("bw", [1, 2, 3, 7])
+def test_qep_factors_solve_like_lapack(bw):
+    """``_factor`` / ``_solve`` of the symmetric path's inverse iteration: lambda^2 M + lambda C
+    + K of symmetric banded M, C, K, solved against ``np.linalg.solve``. Half the cases have
+    zero diagonals at an imaginary lambda (K_jj = w^2 M_jj, C_jj = 0 with lambda = i w): only
+    partial pivoting over the whole band below the diagonal solves those to rounding."""
+    rng = np.random.default_rng(10 + bw)
+    n = 8
+    band = np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= bw
+
+    def sym(scale):
+        X = rng.uniform(-1, 1, (n, n)) * scale * band
+        return X + X.T
+
+    for case in range(20):
+        M, C, K = sym(0.1) + np.eye(n), sym(1.0), sym(10.0) + 40 * np.eye(n)
+        lam = complex(rng.normal(-1, 0.5), rng.normal(0, 6))
+        if case % 2:
+            w = 5.0 + case
+            lam = 1j * w
+            for j in rng.choice(n, 3, replace=False):
+                C[j, j], K[j, j] = 0.0, w * w * M[j, j]
+        Z = lam * lam * M + lam * C + K
+        Q = np.zeros((n, n), complex)
+        piv = np.zeros(n, np.int64)
+        _factor(lam, M, C, K, bw, Q, piv)
+        F = rng.normal(size=n) + 1j * rng.normal(size=n)
+        x = F.copy()
+        qep_solve(Q, piv, bw, x)
+        ref = np.linalg.solve(Z, F)
+        assert np.max(np.abs(x - ref)) <= 1e-11 * np.max(np.abs(ref)), (case, lam)
+
+
+@pytest.mark.parametrize("x", [-1.0 + 300.0j, -1.0 - 300.0j, -250.0 + 0.5j, -40.0 + 0j])
+def test_apart_is_the_gap_relative_to_the_modulus_and_the_scale(x):
+    """``_apart``'s documented gap, MIN_GAP (|x| + lambda_s), with lambda_s small against |x|
+    (so the modulus sets it), in each direction of the complex plane."""
+    scale = 1.0
+    gap = MIN_GAP * (abs(x) + scale)
+    for u in (1.0, -1.0, 1j, -1j, (1 + 1j) / np.sqrt(2)):
+        lam = np.array([5.0 + 0j, x + 0.9 * gap * u, -7.0 + 1.0j])
+        assert not _apart(lam, 3, x, scale)
+        assert _apart(lam, 1, x, scale)  # only the first one compared
+        lam[1] = x + 1.1 * gap * u
+        assert _apart(lam, 3, x, scale)
 
 
 def test_conjugate_partners():
