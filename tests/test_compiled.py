@@ -222,6 +222,19 @@ def _two_stage_state():
     return fun, z, args
 
 
+def test_a_derivative_without_room_for_the_quadrature_states_is_an_error():
+    """The integrator's right-hand side writes nsys states and 2 nq quadrature states from
+    d0: a buffer one entry short is an IndexError (numba checks no bounds: it would write
+    past the end), the exact size is taken."""
+    _, z, args = _two_stage_state()
+    ns = z.size  # nsys + 2 nq, nq = 1
+    probes().f(0.0, z, np.empty(ns), 0, *args)
+    probes().f(0.0, z, np.empty(3 * ns), 2 * ns, *args)
+    for size, d0 in ((ns - 1, 0), (3 * ns - 1, 2 * ns), (ns, 1)):
+        with pytest.raises(IndexError, match="no room for the quadrature states"):
+            probes().f(0.0, z, np.empty(size), d0, *args)
+
+
 def test_first_step_is_scipys_select_initial_step():
     """The compiled integrator's first step against scipy's own rule on the same state, from
     the start of the integration and from a time close to its end (the interval left)."""

@@ -69,7 +69,11 @@ def _make_f(rhs_, inline: str):
     def f(t, z, dz, d0, omega, iv, fv, sc, w, y0, sig, nsys, nq):
         """Right-hand side into ``dz[d0:]``, with the quadrature states of ``nq`` signals
         (their values at the start ``y0``); the arguments after ``d0`` are those of
-        :func:`~tvaopt.solvers._compiled_rhs.rhs`."""
+        :func:`~tvaopt.solvers._compiled_rhs.rhs`. Raises ``IndexError`` where ``dz`` has no
+        room from ``d0`` for the ``nsys`` states and the ``2 nq`` quadrature states (numba
+        does not check bounds: a write past the end would corrupt memory silently)."""
+        if d0 + nsys + 2 * nq > dz.size:
+            raise IndexError("the state derivative has no room for the quadrature states")
         rhs_(t, z, omega, iv, fv, sc, w, dz, d0, sig)
         for k in range(nq):
             d = sig[k] - y0[k]

@@ -45,8 +45,8 @@ from tvaopt.solvers._qep import refined_eigenvalues, symmetric_modes
 from tvaopt.solvers._threads import run_rows, thread_map, threads
 
 MAX_EIGVEC_CONDITION = 1e10
-"""Above this condition number (1-norm) of the eigenvector matrix a design is reported as
-failed."""
+"""At this condition number (1-norm) of the eigenvector matrix or above a design is reported
+as failed."""
 MAX_REL_ERROR = 1e-9
 """Above this estimated relative rounding error of a std measure (see
 :mod:`tvaopt.solvers._moments`) a design is reported as failed: the closed form is then not
