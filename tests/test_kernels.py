@@ -127,11 +127,12 @@ def test_error_estimate_sums_are_the_moduli_at_any_scale(scale):
     0)."""
     rng = np.random.default_rng(7)
     c = scale * (rng.normal(size=9) + 1j * rng.normal(size=9))
-    c[3] = 0.0  # a term the output does not see
+    c[5] = 0.0  # a term the output does not see (not the first modal one: each counts)
     kappa = rng.uniform(1.0, 1e3, 6)
     size, modal = term_sizes(c, kappa, 3)
-    assert size == pytest.approx(np.sum(np.abs(c)), rel=1e-14)
-    assert modal == pytest.approx(np.sum(kappa * np.abs(c[3:])), rel=1e-14)
+    # abs=0: pytest.approx's default absolute tolerance (1e-12) would pass any sum at 1e-150
+    assert size == pytest.approx(np.sum(np.abs(c)), rel=1e-14, abs=0)
+    assert modal == pytest.approx(np.sum(kappa * np.abs(c[3:])), rel=1e-14, abs=0)
     assert size > 0 and np.isfinite(size)
 
 
