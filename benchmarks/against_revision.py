@@ -2,6 +2,7 @@
 ``.venv``), alternating in one sitting. Usage::
 
     python benchmarks/against_revision.py OTHER_REPO [--rounds 3] [--repeats 15] [--no-paper]
+        [--no-std]
 
 Each round runs, in this checkout and then in ``OTHER_REPO`` (each with its own
 ``.venv/bin/python``), the std timing of this checkout's ``bench_kernels.py`` cases (100
@@ -62,13 +63,15 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--no-paper", action="store_true")
+    ap.add_argument("--no-std", action="store_true")
     args = ap.parse_args()
     repos = {"this": HERE, "other": args.other.resolve()}
     print(f"{time.strftime('%Y-%m-%d %H:%M')}, {cpu_model()}; other: {repos['other']}")
-    print("std us a design-speed, 1/2 threads:")
-    for _ in range(args.rounds):
-        for label, repo in repos.items():
-            print(f"  {label:5s} {std_times(repo, args.repeats)}")
+    if not args.no_std:
+        print("std us a design-speed, 1/2 threads:")
+        for _ in range(args.rounds):
+            for label, repo in repos.items():
+                print(f"  {label:5s} {std_times(repo, args.repeats)}")
     if not args.no_paper:
         for _ in range(args.rounds):
             for label, repo in repos.items():

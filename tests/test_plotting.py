@@ -163,6 +163,38 @@ def test_save_figure_png_atomic(tmp_path, monkeypatch):
         plotting.save_figure(fig, tmp_path / "x.pdf")
 
 
+@pytest.mark.parametrize("dpi", [50.0, 150.0])
+def test_save_figure_draws_what_savefig_draws(tmp_path, dpi):
+    """save_figure's one layout and one draw (its own Agg canvas, the layout engine run at the
+    file's dpi) give matplotlib's own savefig pixels, here on a figure whose two legends sit
+    outside the axes, where the layout matters; the figure keeps its engine and dpi."""
+    from PIL import Image
+
+    def figure():
+        return plotting.pareto_fronts(
+            {800: _front(10.0), 1400: _front(5.0)}, "std($T_g$) [N m]", "std($T_f$) [N m]",
+            title="DMF", compare={800: _front(12.0), 2000: _front(2.0)}, compare_label="DMF",
+            main_label="DMF+TMD", legend_title="$n_e$ [rpm]")
+
+    def pixels(name):
+        return np.asarray(Image.open(tmp_path / name))
+
+    theirs = figure()
+    theirs.savefig(tmp_path / "plain.png", format="png", dpi=dpi)
+    theirs.savefig(tmp_path / "plain2.png", format="png", dpi=dpi)
+    fig = figure()
+    engine, shown = fig.get_layout_engine(), fig.dpi
+    plotting.save_figure(fig, tmp_path / "ours.png", dpi=dpi)
+    a, b = pixels("plain.png"), pixels("ours.png")
+    assert a.shape == b.shape and a.shape[1] == round(6.4 * dpi)
+    assert np.array_equal(a, b)
+    assert fig.get_layout_engine() is engine and fig.dpi == shown
+    # a second save lays out again from the first one's positions, as savefig's does (which
+    # moves a few pixels: constrained layout iterates)
+    plotting.save_figure(fig, tmp_path / "ours2.png", dpi=dpi)
+    assert np.array_equal(pixels("ours2.png"), pixels("plain2.png"))
+
+
 def test_no_global_matplotlib_state_changed():
     backend = matplotlib.get_backend() if "matplotlib.pyplot" in sys.modules else None
     before = dict(matplotlib.rcParams)

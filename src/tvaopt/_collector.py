@@ -28,3 +28,18 @@ def collector_paused() -> Iterator[None]:
     finally:
         if enabled:
             gc.enable()
+
+
+def skip_exit_collections() -> None:
+    """Keep the interpreter's exit from walking what is alive now: call it last, when every
+    file is written and closed.
+
+    At exit Python clears its modules and runs full collections, each of which walks every
+    object still tracked (the loaded kernels, pymoo, matplotlib, the configs): 0.45-0.6 s
+    after a paper run's parent process has loaded ``configs/paper``, and 0.05 s with those
+    objects frozen (:func:`gc.freeze`; ``benchmarks/collector_at_exit.py``). Reference
+    counting still frees them; only cycles that are garbage at exit stay unfreed, which the
+    ending process returns to the system anyway. ``tvaopt``'s command calls this after its
+    work.
+    """
+    gc.freeze()

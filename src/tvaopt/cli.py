@@ -16,6 +16,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from tvaopt._collector import skip_exit_collections
 from tvaopt.errors import InputError, SimulationError
 
 EXIT_OK, EXIT_FAILURE, EXIT_INPUT, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 130, 141
@@ -287,13 +288,16 @@ def console() -> None:
 
     After a Ctrl-C the process ends at once (``os._exit``, streams flushed): the workers are
     already terminated and the partial folders removed, and the interpreter's own exit could
-    wait on the process pool's manager thread for a worker that no longer answers.
+    wait on the process pool's manager thread for a worker that no longer answers. Otherwise
+    the exit skips the collector's walks over what is still alive
+    (:func:`tvaopt._collector.skip_exit_collections`: 0.5 s after a paper run).
     """
     code = main()
     if code == EXIT_INTERRUPTED:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)
+    skip_exit_collections()
     sys.exit(code)
 
 

@@ -12,14 +12,19 @@ time histories dashed (Fig. 8).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
+import matplotlib
 import numpy as np
+from matplotlib.backend_bases import FigureCanvasBase
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import PlaceHolderLayoutEngine
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
@@ -371,6 +376,50 @@ def campbell(
 # --------------------------------------------------------------------------- files
 
 
+@contextlib.contextmanager
+def _laid_out(fig: Figure, dpi: float) -> Iterator[None]:
+    """``fig`` laid out by its layout engine at ``dpi``, the engine off until the block ends.
+
+    ``savefig`` with a layout engine first draws the whole figure with drawing switched off,
+    for the engine to run inside that draw, and then draws it again for the file. Running the
+    engine here instead, with the figure at the file's dpi (as ``savefig`` sets it), gives
+    the same positions without the first draw."""
+    engine = fig.get_layout_engine()
+    if engine is None or isinstance(engine, PlaceHolderLayoutEngine):
+        yield
+        return
+    shown = fig.dpi
+    try:
+        fig.dpi = dpi
+        engine.execute(fig)
+    finally:
+        fig.dpi = shown
+    with matplotlib.rc_context({"figure.autolayout": False,
+                                 "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)  # None, not "none": savefig's first draw is for engines
+    try:
+        yield
+    finally:
+        fig.set_layout_engine(engine)
+
+
+def _write_png(fig: Figure, file: Any, dpi: float) -> None:
+    """``fig`` as PNG to ``file`` (a path or a binary file) at ``dpi`` [dots per inch].
+
+    A figure built here has matplotlib's base canvas, which cannot draw: ``savefig`` then
+    makes an Agg canvas, and a renderer, for each of its two draws, and each renderer
+    parses every mathtext label again. Here the figure gets one Agg canvas for good (no
+    backend switch, nothing else changes: a figure with a canvas of its own, e.g. pyplot's,
+    keeps it), its layout engine runs once at the file's dpi (:func:`_laid_out`), and the
+    one draw reuses the layout's renderer. On the paper run's 25 figures: the same pixels,
+    in about a fifth less CPU time (``benchmarks/figure_saving.py``)."""
+    if type(fig.canvas) is FigureCanvasBase:
+        FigureCanvasAgg(fig)
+    with _laid_out(fig, dpi):
+        fig.savefig(file, format="png", dpi=dpi,
+                    pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+
+
 def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float = 150.0,
                 close: bool = True) -> Path:
     """Write ``fig`` as PNG to ``path`` atomically (see :func:`tvaopt.io.atomic_path`).
@@ -396,8 +445,7 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float = 150.0
     if not isinstance(fig, Figure):
         raise InputError("fig", type(fig).__name__, "a matplotlib Figure", where="save_figure")
     with atomic_path(target) as tmp:
-        fig.savefig(tmp, format="png", dpi=dpi,
-                    pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+        _write_png(fig, tmp, dpi)
     pyplot = sys.modules.get("matplotlib.pyplot")
     if close and pyplot is not None:
         pyplot.close(fig)

@@ -163,3 +163,21 @@ def test_closed_pipe_exits_cleanly() -> None:
     proc.stderr.close()
     assert proc.wait(timeout=60) == 141
     assert "Traceback" not in err and err == ""
+
+
+def test_the_command_exits_without_walking_what_is_alive() -> None:
+    """After its work the command freezes what is alive (the interpreter's exit collections
+    would walk all of it: 0.5 s after a paper run), and its output is all there."""
+    code = ("import atexit, gc, sys\n"
+            "atexit.register(lambda: print('frozen', gc.get_freeze_count()))\n"
+            "sys.argv = ['tvaopt', 'list']\n"
+            "from tvaopt.cli import console\n"
+            "console()\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[-1].startswith("frozen ") and int(lines[-1].split()[1]) > 10_000
+    unfrozen = subprocess.run([sys.executable, "-m", "tvaopt.cli", "list"],
+                              capture_output=True, text=True, timeout=120)
+    assert lines[:-1] == unfrozen.stdout.splitlines() and len(lines) > 5
