@@ -21,7 +21,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(HERE / "benchmarks"))
-from bench_kernels import cpu_model, host_loop  # noqa: E402
+from bench_kernels import cpu_model  # noqa: E402
 
 STD = """
 import sys, time
@@ -75,9 +75,7 @@ def main() -> None:
     if not args.no_paper:
         for _ in range(args.rounds):
             for label, repo in repos.items():
-                gauge = host_loop()
-                print(f"  {label:5s} tvaopt run configs/paper: {paper(repo):.1f} s "
-                      f"(host gauge before it {gauge:.2f} s)")
+                print(f"  {label:5s} tvaopt run configs/paper: {paper(repo):.1f} s")
 
 
 if __name__ == "__main__":

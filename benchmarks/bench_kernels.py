@@ -100,18 +100,6 @@ def compile_times() -> tuple[float, float]:
     return cold, warm
 
 
-def host_loop(n: int = 3_000_000) -> float:
-    """Wall time [s] of a fixed pure-Python loop: a gauge of the host's speed of the moment,
-    printed next to each paper run (most of that run is Python, pymoo's). On one host of this
-    machine kind it ranged 0.86-1.41 s for 10 million iterations within minutes, the machine
-    otherwise idle."""
-    t0 = time.perf_counter()
-    s = 0
-    for i in range(n):
-        s += i
-    return time.perf_counter() - t0
-
-
 def paper_run() -> float:
     exe = Path(sys.executable).with_name("tvaopt")
     with tempfile.TemporaryDirectory() as out:
@@ -197,15 +185,11 @@ def main() -> None:
           f"{warm:.1f} s with the cache filled (import included)")
     if not args.no_paper:
         load = os.getloadavg()[0]
-        runs, gauge = [], []
-        for _ in range(max(1, args.paper_runs)):
-            gauge.append(host_loop())
-            runs.append(paper_run())
+        runs = [paper_run() for _ in range(max(1, args.paper_runs))]
         print(f"tvaopt run configs/paper: {', '.join(f'{t:.1f}' for t in runs)} s wall, "
               f"best {min(runs):.1f} s, median {np.median(runs):.1f} s ({len(runs)} runs in a "
               f"row; load average {load:.2f} before, {os.getloadavg()[0]:.2f} after, "
-              f"{time.strftime('%H:%M:%S')}); the host gauge (3e6 Python loop iterations) "
-              f"before each: {', '.join(f'{t:.2f}' for t in gauge)} s")
+              f"{time.strftime('%H:%M:%S')})")
 
 
 if __name__ == "__main__":

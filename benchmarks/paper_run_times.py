@@ -1,12 +1,11 @@
-"""The whole paper run, timed several times in a row, each beside the host's speed of the
-moment. Usage::
+"""The whole paper run, timed several times in a row, with its CPU time. Usage::
 
     python benchmarks/paper_run_times.py [--runs 5]
 
 Each run is ``tvaopt run configs/paper`` in its own process (2 workers on 2 cores), as in
-``bench_kernels.py``; before it, :func:`bench_kernels.host_loop` times a fixed pure-Python
-loop, the gauge of the host's speed. Prints each run's wall time, its CPU time (the command
-and its workers) and the gauge, then the best and the median.
+``bench_kernels.py``. Prints each run's wall time and its CPU time (the command and its
+workers: the same work every run, so a change of it is the host's speed, not the run's), then
+the best and the median.
 """
 
 from __future__ import annotations
@@ -21,7 +20,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from bench_kernels import REPO, cpu_model, host_loop
+from bench_kernels import REPO, cpu_model
 
 
 def one_run() -> tuple[float, float]:
@@ -46,11 +45,9 @@ def main() -> None:
           f"{os.cpu_count()} x {cpu_model()}")
     walls = []
     for i in range(args.runs):
-        gauge = host_loop()
         wall, cpu = one_run()
         walls.append(wall)
-        print(f"  run {i + 1}: {wall:5.1f} s wall, {cpu:5.1f} s CPU; host gauge {gauge:.2f} s",
-              flush=True)
+        print(f"  run {i + 1}: {wall:5.1f} s wall, {cpu:5.1f} s CPU", flush=True)
     print(f"tvaopt run configs/paper: best {min(walls):.1f} s, median "
           f"{np.median(walls):.1f} s of {len(walls)} ({time.strftime('%H:%M:%S')})")
 
