@@ -8,9 +8,10 @@ best wall time, the time inside the problem's evaluation (tvaopt's simulator, fr
 call of ``_evaluate`` to its return) and the rest: pymoo's own mating, survival, duplicate
 elimination and bookkeeping.
 
-Tried and not kept: reading the designs for pymoo's duplicate elimination straight from the
-individuals (``np.array([ind.X for ind in pop])`` as its ``func``) instead of
-``Population.get``: the same fronts, and 0.973 s against 0.997 s a run here (no gain).
+The duplicate elimination reads the designs straight from the individuals
+(:func:`tvaopt.compare.algorithms.designs_of`): an earlier measurement here found 0.973 s
+against 0.997 s a run for it, within the noise of that day; ``benchmarks/duplicate_check.py``
+compares the two ways alternately, in CPU time.
 """
 
 from __future__ import annotations

@@ -177,3 +177,33 @@ def test_numba_functions_compiled_without_a_cache_get_one(tmp_path, monkeypatch)
         del sys.modules["uncached_mod"]
     assert stats == [(0, 1), (1, 0)]  # compiled the first time, then loaded from the cache
     assert list((tmp_path / "__pycache__").glob("uncached_mod.twice-*.nbi"))
+
+
+def test_duplicate_check_reads_the_designs_as_pymoo_does():
+    """designs_of is Population.get("X"), and an algorithm with it runs exactly as pymoo's
+    own (same seed, same problem: the same final population); eliminate_duplicates=False
+    and a custom check are left as given."""
+    from pymoo.core.duplicate import DefaultDuplicateElimination, NoDuplicateElimination
+    from pymoo.core.population import Population
+    from pymoo.optimize import minimize
+    from pymoo.problems import get_problem
+
+    from tvaopt.compare.algorithms import designs_of
+
+    X = np.random.default_rng(3).random((7, 4))
+    pop = Population.new("X", X)
+    np.testing.assert_array_equal(designs_of(pop), pop.get("X"))
+    assert designs_of(pop).shape == (7, 4)
+    problem = get_problem("zdt1", n_var=6)
+    ours = make_algorithm("nsga2", 2, pop_size=20)
+    check = ours.eliminate_duplicates
+    assert isinstance(check, DefaultDuplicateElimination) and check.func is designs_of
+    assert ours.mating.eliminate_duplicates is check
+    a = minimize(problem, ours, ("n_gen", 15), seed=4)
+    b = minimize(problem, NSGA2(pop_size=20), ("n_gen", 15), seed=4)
+    np.testing.assert_array_equal(a.pop.get("X"), b.pop.get("X"))
+    assert isinstance(make_algorithm("nsga2", 2, eliminate_duplicates=False)
+                      .eliminate_duplicates, NoDuplicateElimination)
+    custom = DefaultDuplicateElimination(epsilon=1e-3)
+    assert make_algorithm("paper_ga", 2, eliminate_duplicates=custom).eliminate_duplicates \
+        is custom

@@ -21,10 +21,12 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 from pymoo.algorithms.moo.moead import MOEAD
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.algorithms.moo.nsga3 import NSGA3
 from pymoo.algorithms.moo.sms import SMSEMOA
+from pymoo.core.duplicate import DefaultDuplicateElimination
 from pymoo.decomposition.asf import ASF
 from pymoo.decomposition.pbi import PBI
 from pymoo.decomposition.tchebicheff import Tchebicheff
@@ -99,6 +101,26 @@ def cache_numba_functions(*modules: Any) -> list[str]:
     return out
 
 
+def designs_of(pop: Any) -> np.ndarray:
+    """The design vectors of a pymoo population, shape ``(len(pop), n_var)``: what
+    ``pop.get("X")`` returns (the same arrays, in one :func:`numpy.array`), read through each
+    individual's ``X`` property instead of :meth:`Individual.get`'s generic lookup.
+
+    pymoo's duplicate elimination reads the designs of the population and of the offspring
+    each time it checks a batch, several times a generation: with this instead of
+    ``Population.get``, a paper-setting NSGA-II run on ``dmf`` takes 4-6% less CPU time for
+    the same front (``benchmarks/duplicate_check.py``: 1.042x and 1.055x in two runs)."""
+    return np.array([ind.X for ind in pop])
+
+
+def _duplicate_check(value: Any) -> Any:
+    """pymoo's default duplicate elimination (``True``) as the same check, reading the
+    designs with :func:`designs_of`; ``False`` and custom objects are left to pymoo."""
+    if isinstance(value, bool) and value:
+        return DefaultDuplicateElimination(func=designs_of)
+    return value
+
+
 @dataclass(frozen=True)
 class AlgorithmFactory:
     """Builds one registered optimiser from checked parameters.
@@ -145,6 +167,9 @@ class AlgorithmFactory:
         for key in ("pop_size", "n_offsprings"):
             if kwargs.get(key) is not None:
                 check_int(kwargs[key], key, minimum=2 if key == "pop_size" else 1, where=where)
+        if "eliminate_duplicates" in self.parameters():  # True is also pymoo's default
+            kwargs["eliminate_duplicates"] = _duplicate_check(
+                kwargs.get("eliminate_duplicates", True))
         if self.prepare is not None:
             kwargs = self.prepare(n_obj, kwargs)
         return self.load()(**kwargs)
