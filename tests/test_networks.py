@@ -287,6 +287,11 @@ upper = 1e4
 BAD_NETWORKS = [
     ('between = ["e", "f"]', 'between = ["e", "x"]', r"between = 'x'.*one of drive, e, f"),
     ('between = ["e", "f"]', 'between = ["e", "e"]', r"between = \['e', 'e'\].*itself"),
+    # the shape check names the whole value (a later name check would name only its 2)
+    ('between = ["e", "f"]', 'between = ["e", 2]', r"between = \['e', 2\].*two inertia names"),
+    ('between = ["e", "f"]', 'between = "e"', r"between = 'e'.*two inertia names"),
+    ('between = ["e", "f"]', 'between = ["e", "f", "drive"]',
+     r"between = \['e', 'f', 'drive'\].*two inertia names"),
     ('name = "f"\nJ = 0.5', 'name = "e"\nJ = 0.5', r"inertias.name = 'e'.*duplicate"),
     ('name = "Tg"\nbetween', 'name = "Tf"\nbetween', r"couplings.name = 'Tf'.*duplicate"),
     ('name = "f"\nJ = 0.5', 'name = "f"\nJ = 0.5\n[[model.inertias]]\nname = "g"\nJ = 0.3',

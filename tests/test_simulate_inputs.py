@@ -58,3 +58,17 @@ def test_no_signals_gives_the_states_alone(solver):
     assert alone.signals == {} and alone.x.shape == (2, 11)
     np.testing.assert_allclose(alone.x, full.x, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(alone.v, full.v, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("speeds", [[800.0, 1000.0], np.array([[800.0], [1000.0]])])
+def test_several_speeds_are_refused_by_name(speeds):
+    """simulate() takes one engine speed: several are an error naming speed_rpm (never the
+    first of them taken silently); one speed in a list or array is that speed."""
+    with pytest.raises(tvaopt.InputError, match=r"^speed_rpm = .*one engine speed") as exc:
+        tvaopt.simulate(tvaopt.dmf(), NOMINAL, speeds)
+    assert "\n" not in str(exc.value)
+    t = np.array([0.0, 0.05, 0.1])
+    one = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 800.0, t=t)
+    for given in ([800.0], np.array([[800.0]])):
+        np.testing.assert_array_equal(tvaopt.simulate(tvaopt.dmf(), NOMINAL, given, t=t)["Tg"],
+                                      one["Tg"])

@@ -212,7 +212,9 @@ def simulate(model: Drivetrain, params: Mapping[str, Any], speed_rpm: float,
     check_choice(solver, "solver", SOLVERS)
     scenario = Scenario() if scenario is None else scenario
     if np.ndim(speed_rpm) != 0 and np.size(speed_rpm) != 1:
-        raise InputError("speed_rpm", speed_rpm, "one engine speed [rpm] for simulate() (use "
+        shown = f"an array of shape {np.shape(speed_rpm)}" if np.ndim(speed_rpm) > 1 \
+            else speed_rpm  # one line: a 2-D array's repr spans several
+        raise InputError("speed_rpm", shown, "one engine speed [rpm] for simulate() (use "
                          "evaluate() for several)")
     speed = float(check_speeds(speed_rpm, "speed_rpm")[0])
     omega = float(rpm_to_rad_s(speed))
