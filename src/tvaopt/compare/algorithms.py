@@ -162,12 +162,13 @@ class AlgorithmFactory:
         """Build the optimiser for a problem with ``n_obj`` objectives."""
         where = f"algorithm {self.name!r}"
         n_obj = check_int(n_obj, "n_obj", minimum=2, where=where)
-        pop_options(params, self.parameters(), where=where)
+        allowed = self.parameters()  # read from the constructor's signature
+        pop_options(params, allowed, where=where)
         kwargs = {**self.defaults, **params}
         for key in ("pop_size", "n_offsprings"):
             if kwargs.get(key) is not None:
                 check_int(kwargs[key], key, minimum=2 if key == "pop_size" else 1, where=where)
-        if "eliminate_duplicates" in self.parameters():  # True is also pymoo's default
+        if "eliminate_duplicates" in allowed:  # True is also pymoo's default
             kwargs["eliminate_duplicates"] = _duplicate_check(
                 kwargs.get("eliminate_duplicates", True))
         if self.prepare is not None:
