@@ -17,6 +17,8 @@ import moocore
 import numpy as np
 from pymoo.core.evaluator import Evaluator
 
+from tvaopt.compare._population import designs_of, objectives_of, set_rows
+
 #: Tolerance on ``|h|`` of equality constraints, pymoo's default (``cv_eq.eps``).
 EQ_TOLERANCE = 1e-4
 
@@ -81,15 +83,18 @@ class LoggingEvaluator(Evaluator):
     def _eval(self, problem: Any, pop: Any, evaluate_values_of: Any, **kwargs: Any) -> None:
         # pymoo's Evaluator._eval, keeping X and the outputs for the log: reading them back
         # from the population (four Population.get loops over the individuals) cost about
-        # a tenth of a single-speed NSGA2 run
-        X = pop.get("X")
+        # a tenth of a single-speed NSGA2 run; the values are read and written directly
+        # (tvaopt.compare._population), as Population.get and Population.set do
+        X = designs_of(pop)
         out = problem.evaluate(X, return_values_of=evaluate_values_of,
                                return_as_dictionary=True, **kwargs)
         for key, val in out.items():
             if val is not None:
-                pop.set(key, val)
-        pop.apply(lambda ind: ind.evaluated.update(out.keys()))
-        F = out["F"] if out.get("F") is not None else pop.get("F")
+                set_rows(pop, key, val)
+        keys = out.keys()
+        for ind in pop:
+            ind.evaluated.update(keys)
+        F = out["F"] if out.get("F") is not None else objectives_of(pop)
         self.log.add(X, F, out.get("G"), out.get("H"))
 
 

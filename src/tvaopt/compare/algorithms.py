@@ -21,9 +21,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 from pymoo.algorithms.moo.moead import MOEAD
-from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.algorithms.moo.nsga3 import NSGA3
 from pymoo.algorithms.moo.sms import SMSEMOA
 from pymoo.core.duplicate import DefaultDuplicateElimination
@@ -33,8 +31,10 @@ from pymoo.decomposition.tchebicheff import Tchebicheff
 from pymoo.decomposition.weighted_sum import WeightedSum
 
 from tvaopt.compare._checks import check_int
+from tvaopt.compare._population import designs_of
 from tvaopt.compare._refdirs import simplex_points
 from tvaopt.compare.baselines import RandomSearch, WeightedMultistart
+from tvaopt.compare.nsga2 import NSGA2
 from tvaopt.errors import InputError, pop_options, unknown_name
 
 #: Keywords owned by the run, never by the algorithm's configuration.
@@ -99,18 +99,6 @@ def cache_numba_functions(*modules: Any) -> list[str]:
                 continue
             out.append(name)
     return out
-
-
-def designs_of(pop: Any) -> np.ndarray:
-    """The design vectors of a pymoo population, shape ``(len(pop), n_var)``: what
-    ``pop.get("X")`` returns (the same arrays, in one :func:`numpy.array`), read through each
-    individual's ``X`` property instead of :meth:`Individual.get`'s generic lookup.
-
-    pymoo's duplicate elimination reads the designs of the population and of the offspring
-    each time it checks a batch, several times a generation: with this instead of
-    ``Population.get``, a paper-setting NSGA-II run on ``dmf`` takes 4-6% less CPU time for
-    the same front (``benchmarks/duplicate_check.py``: 1.042x and 1.055x in two runs)."""
-    return np.array([ind.X for ind in pop])
 
 
 def _duplicate_check(value: Any) -> Any:
