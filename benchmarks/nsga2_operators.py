@@ -6,10 +6,11 @@ and writing the individuals directly), in one process, alternately. Usage::
 The paper's optimiser setting (``paper_ga``: NSGA-II, population 100, 100 generations) on
 ``dmf`` at 1200 rpm, exact solver, seed 1, on one thread (as in a worker of the paper run),
 each evaluation logged as tvaopt's runs log it. "pymoo" is pymoo's ``NSGA2`` with tvaopt's
-duplicate check (:func:`tvaopt.compare._population.designs_of`), what ``paper_ga`` built
-before; "tvaopt" is what it builds now. Prints the best and median CPU time of each, the
-ratio of the bests, the time inside the problem's evaluation, and whether the two runs made
-the same evaluations (every design and objective, to the bit).
+duplicate check (:func:`tvaopt.compare._population.designs_of`) and the logging evaluator
+setting its outputs through ``Population.set`` (both as before ``tvaopt.compare.nsga2``);
+"tvaopt" is what ``paper_ga`` builds now, with the evaluator of tvaopt's runs. Prints the best
+and median CPU time of each, the ratios, the time inside the problem's evaluation, and
+whether the two runs made the same evaluations (every design and objective, to the bit).
 """
 
 from __future__ import annotations
@@ -27,6 +28,21 @@ from tvaopt.compare._archive import EvaluationLog, LoggingEvaluator
 from tvaopt.compare._population import designs_of
 from tvaopt.compare.algorithms import make_algorithm
 from tvaopt.problems import load_problem
+
+
+class PopulationSetEvaluator(LoggingEvaluator):
+    """The logging evaluator as it was: outputs set and read through ``Population``."""
+
+    def _eval(self, problem, pop, evaluate_values_of, **kwargs):
+        X = pop.get("X")
+        out = problem.evaluate(X, return_values_of=evaluate_values_of,
+                               return_as_dictionary=True, **kwargs)
+        for key, val in out.items():
+            if val is not None:
+                pop.set(key, val)
+        pop.apply(lambda ind: ind.evaluated.update(out.keys()))
+        F = out["F"] if out.get("F") is not None else pop.get("F")
+        self.log.add(X, F, out.get("G"), out.get("H"))
 
 
 def main() -> None:
@@ -47,19 +63,20 @@ def main() -> None:
 
     problem._evaluate = timed
     ways = {
-        "pymoo": lambda: PymooNSGA2(
+        "pymoo": (lambda: PymooNSGA2(
             pop_size=100, eliminate_duplicates=DefaultDuplicateElimination(func=designs_of)),
-        "tvaopt": lambda: make_algorithm("paper_ga", 2),
+            PopulationSetEvaluator),
+        "tvaopt": (lambda: make_algorithm("paper_ga", 2), LoggingEvaluator),
     }
     times: dict[str, list[float]] = {name: [] for name in ways}
     in_eval: dict[str, list[float]] = {name: [] for name in ways}
     logs = {}
     for _ in range(args.rounds):
-        for name, make in ways.items():
+        for name, (make, evaluator) in ways.items():
             log = EvaluationLog(problem.n_var, problem.n_obj)
             spent["evaluate"] = 0.0
             t0 = time.process_time()
-            minimize(problem, make(), ("n_gen", 100), seed=1, evaluator=LoggingEvaluator(log))
+            minimize(problem, make(), ("n_gen", 100), seed=1, evaluator=evaluator(log))
             times[name].append(time.process_time() - t0)
             in_eval[name].append(spent["evaluate"])
             logs[name] = log.arrays()

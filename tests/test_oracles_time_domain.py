@@ -180,6 +180,37 @@ def test_start_is_static_equilibrium_at_mean_speed():
     assert r["Tg"][0] == pytest.approx(PAPER_TM, rel=1e-12)
 
 
+@pytest.mark.parametrize("solver", ["exact", "ivp"])
+@pytest.mark.parametrize(("model", "design"), [(tvaopt.dmf(), NOMINAL), (tvaopt.dmf_tmd(), TMD)])
+def test_an_engine_without_orders_holds_the_static_state(model, design, solver):
+    """A mean torque alone: the static start is the whole response. Every coupling on the
+    path carries T_m (Tg, Tf; the TMD spring nothing), the twist is T_m / k1, every inertia
+    turns at the mean speed, and std and ptp are 0, also in a late window."""
+    sc = scenario(orders=(), t_end=0.4)
+    t = np.linspace(0.0, 0.4, 81)
+    opts = TIGHT if solver == "ivp" else {}
+    r = tvaopt.simulate(model, design, 1100.0, scenario=sc, solver=solver, t=t, **opts)
+    omega = 2 * np.pi * 1100 / 60
+    # ivp integrates the angles (up to omega t = 46 rad here) at rtol 1e-11: the torques,
+    # stiffness x a difference of them, drift from T_m by up to 1.1e-10 of it (measured)
+    rtol = 1e-10 if solver == "exact" else 1e-9
+    np.testing.assert_allclose(r["Tg"], PAPER_TM, rtol=rtol)
+    np.testing.assert_allclose(r["Tf"], PAPER_TM, rtol=rtol)
+    np.testing.assert_allclose(r["twist"], PAPER_TM / design["k1"], rtol=rtol)
+    np.testing.assert_allclose(r.rates, omega, rtol=1e-12 if solver == "exact" else 1e-10)
+    if "Tf0" in model.signal_names:
+        np.testing.assert_allclose(r["Tf0"], 0.0, atol=1e-9 * PAPER_TM)
+    for window in ({}, {"t_start": 0.25}):
+        v, ok = tvaopt.evaluate(model, design, [800.0, 1100.0],
+                                ["std_Tg", "ptp_Tg", "std_twist", "ptp_Tf", "mean_Tg"],
+                                scenario=sc.with_(**window), solver=solver, **opts)
+        assert ok.all()
+        for m in ("std_Tg", "ptp_Tg", "ptp_Tf"):
+            assert np.all(np.abs(v[m]) <= 1e-9 * PAPER_TM), (m, window)
+        assert np.all(np.abs(v["std_twist"]) <= 1e-9 * PAPER_TM / design["k1"])
+        np.testing.assert_allclose(v["mean_Tg"], PAPER_TM, rtol=rtol)
+
+
 @pytest.mark.parametrize(("model", "design"), [(tvaopt.dmf(), NOMINAL), (tvaopt.dmf_tmd(), TMD)])
 def test_window_means_tend_to_mean_engine_torque(model, design):
     """Over a long window the mean of every coupling torque on the path is T_m (a periodic
@@ -205,12 +236,16 @@ def test_window_means_tend_to_mean_engine_torque(model, design):
         assert abs(v["mean_Tf0"][0, 0]) < 1e-9 * 250.0
 
 
-def test_drive_oscillation_matches_eq_22():
-    """phi_v = omega t + a_g sin(omega_g t + alpha_g): T_g with the drive's own oscillation."""
+@pytest.mark.parametrize("solver", ["exact", "ivp"])
+def test_drive_oscillation_matches_eq_22(solver):
+    """phi_v = omega t + a_g sin(omega_g t + alpha_g): T_g with the drive's own oscillation,
+    from each solver's own angles and rates (ivp's signals are computed apart from its
+    equations of motion)."""
     drive = LoadDrive(amplitude=2e-4, frequency_ratio=2.0, phase=0.3)
     sc = tvaopt.Scenario(drive=drive)
     t = np.linspace(0.0, 0.2, 401)
-    r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, scenario=sc, t=t)
+    opts = TIGHT if solver == "ivp" else {}
+    r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, scenario=sc, t=t, solver=solver, **opts)
     omega = 2 * np.pi * 1000 / 60
     s = r.inertia_names.index("s")
     phiv = omega * t + 2e-4 * np.sin(2 * omega * t + 0.3)
