@@ -167,6 +167,11 @@ def test_time_series_and_signal_definitions(solver):
     Tg = PAPER_KV * (phi[s] - omega * t) + PAPER_CV * (rate[s] - omega)
     np.testing.assert_allclose(r["Tf"], Tf, rtol=0, atol=1e-6)
     np.testing.assert_allclose(r["Tg"], Tg, rtol=0, atol=1e-6)
+    # Newton's law for each inertia (Eq. 17), with the engine torque written out here
+    Te = PAPER_TM + 500.0 * np.sin(3.0 * omega * t + 1.1) + 80.0 * np.sin(omega * t - 0.5)
+    np.testing.assert_allclose(r["acc_p"], (Te - Tf) / NOMINAL["Jp"], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(r["acc_s"], (Tf - Tg) / NOMINAL["Js"], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(r["vel_p"], rate[p] - omega, rtol=0, atol=1e-9)  # deviation
     for name in ("Tg", "Tf", "twist"):
         scale = np.max(np.abs(run.signal(name, t)))
         np.testing.assert_allclose(r[name], run.signal(name, t), rtol=0, atol=1e-9 * scale)
