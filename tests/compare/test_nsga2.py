@@ -20,23 +20,28 @@ from tvaopt.compare.nsga2 import NSGA2, PM, SBX, KeepDesigns, RankAndCrowding
 class Steps(Problem):
     """Objectives (and, constrained, a violation) on a coarse staircase: many designs share
     their objectives, fronts and crowding distances, so every tie-break of the tournament and
-    the survival is drawn, and infeasible designs tie on their violation."""
+    the survival is drawn. ``feasible``: the share of the design space that is feasible (1:
+    unconstrained); the violation is on a staircase too, so infeasible designs tie on it, and
+    with a small share they fill the population for generations and meet in tournaments."""
 
-    def __init__(self, constrained: bool) -> None:
-        super().__init__(n_var=3, n_obj=2, n_ieq_constr=1 if constrained else 0, xl=0.0, xu=1.0)
+    def __init__(self, feasible: float = 1.0) -> None:
+        super().__init__(n_var=3, n_obj=2, n_ieq_constr=0 if feasible == 1.0 else 1,
+                         xl=0.0, xu=1.0)
+        self.feasible = feasible
 
     def _evaluate(self, x, out, *args, **kwargs):
         out["F"] = np.column_stack([np.floor(4 * x[:, 0]), np.floor(4 * (1 - x[:, 0]) + x[:, 1])])
-        if self.n_ieq_constr:
-            out["G"] = np.floor(3 * x[:, 2])[:, None] - 1.0
+        if self.n_ieq_constr:  # g <= 0 for x2 >= 1 - feasible, in steps of 0.25 above
+            out["G"] = np.ceil(4 * (1.0 - self.feasible - x[:, 2]))[:, None] / 4
 
 
 PROBLEMS = {
     "zdt1": lambda: get_problem("zdt1", n_var=6),
     "tnk (constrained)": lambda: get_problem("tnk"),
     "dtlz2 (three objectives)": lambda: get_problem("dtlz2", n_obj=3),
-    "steps (ties)": lambda: Steps(constrained=False),
-    "steps (ties, constrained)": lambda: Steps(constrained=True),
+    "steps (ties)": lambda: Steps(),
+    "steps (ties, constrained)": lambda: Steps(feasible=1 / 3),
+    "steps (ties, rarely feasible)": lambda: Steps(feasible=0.02),
 }
 
 
@@ -49,9 +54,16 @@ def _run(algorithm, problem, seed):
 
 @pytest.mark.parametrize("name", PROBLEMS)
 @pytest.mark.parametrize("seed", [1, 7])
-def test_the_same_runs_as_pymoos_nsga2(name, seed):
+def test_the_same_runs_as_pymoos_nsga2(name, seed, monkeypatch):
     """Every evaluation, the final population (designs, objectives, violation, rank,
-    crowding) and the optimum equal pymoo's own NSGA2's, to the bit."""
+    crowding) and the optimum equal pymoo's own NSGA2's, to the bit; every tournament is
+    decided by tvaopt's vectorised one (pymoo's, its fallback, is never called)."""
+    import tvaopt.compare.nsga2 as nsga2
+
+    def not_expected(*args, **kwargs):
+        raise AssertionError("the tournament fell back to pymoo's loop")
+
+    monkeypatch.setattr(nsga2, "pymoo_binary_tournament", not_expected)
     problem = PROBLEMS[name]()
     ours, log_ours = _run(make_algorithm("nsga2", problem.n_obj, pop_size=30), problem, seed)
     theirs, log_theirs = _run(PymooNSGA2(pop_size=30), problem, seed)
@@ -61,9 +73,14 @@ def test_the_same_runs_as_pymoos_nsga2(name, seed):
     for key in ("X", "F", "CV", "rank", "crowding"):
         np.testing.assert_array_equal(ours.pop.get(key), theirs.pop.get(key), err_msg=key)
     np.testing.assert_array_equal(ours.opt.get("X"), theirs.opt.get("X"))
-    if name == "steps (ties, constrained)":  # the ties this problem is for did occur
+    if name.startswith("steps"):  # the ties these problems are for did occur
+        crowding = ours.pop.get("crowding")
+        assert len(np.unique(crowding)) < len(crowding)  # equal crowding distances
+        F = log_ours.arrays()[1]
+        assert len(np.unique(F, axis=0)) < len(F)  # designs with equal objectives
+    if name.startswith("steps (ties, "):
         cv = log_ours.arrays()[2]
-        assert len(np.unique(cv[cv > 0])) < np.count_nonzero(cv > 0)
+        assert len(np.unique(cv[cv > 0])) < np.count_nonzero(cv > 0)  # equal violations
 
 
 def test_tvaopt_problem_runs_as_with_pymoos_nsga2():

@@ -58,8 +58,9 @@ def binary_tournament(pop: Any, P: np.ndarray, algorithm: Any, **kwargs: Any) ->
     the order of ``P``'s rows, as pymoo's loop draws them: the same winners for the same
     generator. Comparisons with NaN are false in both, so NaN ties as in pymoo.
 
-    Tournament types other than ``comp_by_dom_and_crowding``, and populations without a
-    crowding distance on every individual, are left to pymoo's function.
+    Tournament types other than ``comp_by_dom_and_crowding``, and populations with a feasible
+    individual that has no crowding distance, are left to pymoo's function (pymoo's survival
+    gives every feasible survivor one; an infeasible individual has none and needs none).
 
     Returns
     -------
@@ -69,14 +70,14 @@ def binary_tournament(pop: Any, P: np.ndarray, algorithm: Any, **kwargs: Any) ->
     n_tournaments, n_parents = P.shape
     if n_parents != 2:
         raise ValueError("Only implemented for binary tournament!")
+    cv = np.array([ind.CV[0] for ind in pop])
     crowding = [ind.data.get("crowding") for ind in pop]
     if algorithm.tournament_type != "comp_by_dom_and_crowding" or any(
-            c is None for c in crowding):
+            c is None and not v > 0.0 for c, v in zip(crowding, cv, strict=True)):
         return pymoo_binary_tournament(pop, P, algorithm, **kwargs)
     a, b = P[:, 0], P[:, 1]
-    cv = np.array([ind.CV[0] for ind in pop])
     F = objectives_of(pop)
-    cd = np.array(crowding, dtype=float)
+    cd = np.array([np.nan if c is None else c for c in crowding], dtype=float)  # read if feasible
     S = np.full(n_tournaments, -1, dtype=np.int64)
     tied = np.zeros(n_tournaments, dtype=bool)
 
