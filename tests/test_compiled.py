@@ -543,3 +543,27 @@ def test_time_series_is_scipys_rk45_step_for_step():
     n = mine.x.shape[0]  # the inertias' angles (n, N): the first n states
     dev = np.max(np.abs(mine.x - ref.y[:n]), axis=1) / np.ptp(ref.y[:n], axis=1)
     assert np.all(dev < 1e-8), dev
+
+
+def test_a_sampled_peak_below_the_running_maximum_is_refined_when_it_may_be_higher():
+    """Three engine orders make maxima of near-equal height: a sampled local maximum can sit
+    below the running maximum while the true peak between the samples is above it, so the
+    search must refine maxima within its margin of the running maximum, not only new ones.
+    The designs and speeds came from a search over 150 random DMF designs x 29 speeds in which
+    refining only new maxima moved ptp by up to 2.2e-4; against the exact solver's closed form
+    (its own extremum search) to 1e-6 here."""
+    from tvaopt.model import EngineOrder, EngineTorque
+
+    designs = {"k1": np.array([18903.994388, 15873.688806, 17012.525416]),
+               "c1": np.array([13.664436, 29.947589, 47.512852]),
+               "Jp": np.array([0.33934, 0.309606, 0.496587]),
+               "Js": np.array([1.70248, 1.92348, 1.57394])}
+    eng = EngineTorque(300.0, (EngineOrder(3.0, 500.0, 0.0), EngineOrder(1.5, 300.0, 0.4),
+                               EngineOrder(4.5, 200.0, 1.0)))
+    sc = tvaopt.Scenario(engine=eng)
+    measures = ["ptp_Tg", "ptp_Tf", "ptp_twist"]
+    c, _ = evaluate(dmf(), designs, [1050.0, 1200.0, 1250.0], measures, scenario=sc,
+                    solver="compiled")
+    e, _ = evaluate(dmf(), designs, [1050.0, 1200.0, 1250.0], measures, scenario=sc)
+    for m in measures:
+        np.testing.assert_allclose(c[m], e[m], rtol=1e-6, err_msg=m)

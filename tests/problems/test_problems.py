@@ -183,6 +183,13 @@ def test_bad_input(kwargs, match):
     ('version = 1\nname = "x"\nmodel = "dmf"\nkind = "prescribed"', r"variables = None"),
     ('version = 1\nname = "x"\nmodel = "dmx"\nkind = "prescribed"\nvariables = []',
      r"model = 'dmx'.*dmf, dmf_arc_spring, dmf_cpva, dmf_tmd, dmf_two_stage, tmf"),
+    # a model that is neither a name, a file nor a table (non-empty, or empty)
+    ('version = 1\nname = "x"\nmodel = 42\nkind = "prescribed"\nvariables = []',
+     r"model = 42.*a registered model name, a \[model\] table"),
+    ('version = 1\nname = "x"\nmodel = ["dmf"]\nkind = "prescribed"\nvariables = []',
+     r"model = \['dmf'\].*a registered model name, a \[model\] table"),
+    ('version = 1\nname = "x"\nmodel = ""\nkind = "prescribed"\nvariables = []',
+     r"model = ''.*a registered model name, a \[model\] table"),
     ('version = 1\nname = "x"\nmodel = "dmf"\nkind = "prescribed"\n[[variables]]\nname = "k1"'
      '\nunit = "N m/rad"\nlower = "a"\nupper = 2.0', r"variables\[0\].lower = 'a'.*a number"),
     ('version = 1\nname = "x"\nmodel = "dmf"\nkind = "prescribed"\n[[variables]]\nname = "k1"'
