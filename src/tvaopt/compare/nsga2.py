@@ -82,9 +82,9 @@ def binary_tournament(pop: Any, P: np.ndarray, algorithm: Any, **kwargs: Any) ->
     tied = np.zeros(n_tournaments, dtype=bool)
 
     infeasible = (cv[a] > 0.0) | (cv[b] > 0.0)
-    S[infeasible & (cv[a] < cv[b])] = a[infeasible & (cv[a] < cv[b])]
-    S[infeasible & (cv[a] > cv[b])] = b[infeasible & (cv[a] > cv[b])]
-    tied |= infeasible & ~(cv[a] < cv[b]) & ~(cv[a] > cv[b])
+    less, more = infeasible & (cv[a] < cv[b]), infeasible & (cv[a] > cv[b])
+    S[less], S[more] = a[less], b[more]
+    tied |= infeasible & ~less & ~more
 
     Fa, Fb = F[a], F[b]
     a_better, b_better = (Fa < Fb).any(axis=1), (Fb < Fa).any(axis=1)
@@ -93,9 +93,8 @@ def binary_tournament(pop: Any, P: np.ndarray, algorithm: Any, **kwargs: Any) ->
     b_dominates = feasible & b_better & ~a_better
     S[a_dominates], S[b_dominates] = a[a_dominates], b[b_dominates]
     by_crowding = feasible & ~a_dominates & ~b_dominates
-    larger, smaller = cd[a] > cd[b], cd[a] < cd[b]
-    S[by_crowding & larger] = a[by_crowding & larger]
-    S[by_crowding & smaller] = b[by_crowding & smaller]
+    larger, smaller = by_crowding & (cd[a] > cd[b]), by_crowding & (cd[a] < cd[b])
+    S[larger], S[smaller] = a[larger], b[smaller]
     tied |= by_crowding & ~larger & ~smaller
 
     random_state = algorithm.random_state
@@ -106,8 +105,8 @@ def binary_tournament(pop: Any, P: np.ndarray, algorithm: Any, **kwargs: Any) ->
 
 def _crossover_do(self: Any, problem: Any, pop: Any, parents: Any = None, *args: Any,
                   random_state: Any = None, **kwargs: Any) -> Population:
-    """pymoo's ``Crossover.do``, reading the parents' designs and writing the offspring's
-    directly (:func:`designs_of`, :func:`set_designs`)."""
+    """pymoo's ``Crossover.do``, reading the parents' designs through their ``X`` and
+    writing the offspring's with :func:`set_designs`."""
     if parents is not None:
         pop = [pop[mating] for mating in parents]
     n_parents, n_offsprings = self.n_parents, self.n_offsprings
