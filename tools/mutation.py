@@ -65,7 +65,7 @@ PHYSICS = ["tests/test_value_types.py", "tests/test_modal_oracle.py",
            # on main since this list was written (files that do not exist are left out)
            "tests/test_networks.py", "tests/test_cpva.py", "tests/test_plugins.py",
            "tests/test_readme_network.py", "tests/test_kernels.py", "tests/test_qep.py",
-           "tests/test_extrema.py", "tests/outputs/test_orders.py",
+           "tests/test_extrema.py", "tests/outputs/test_orders.py", "tests/test_kernel_bounds.py",
            "tests/test_friction.py", "tests/test_compiled.py",
            "tests/test_compiled_agreement.py", "tests/hardening/test_extreme_designs.py",
            "tests/hardening/test_range_ends.py"]  # input checks at their ranges' ends
