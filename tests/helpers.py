@@ -17,6 +17,13 @@ def bounds_of(table: dict[str, dict[str, float]]) -> dict[str, tuple[float, floa
     return {k: (lo, table["upper"][k]) for k, lo in table["lower"].items()}
 
 
+COMPILED_KERNELS = pytest.mark.xdist_group("compiled-kernels")
+"""Mark of the tests that run the compiled solver's batch or time-series kernel
+(:func:`tvaopt.solvers.compiled.kernels`). A fresh process compiles them in about 40 s (or
+loads them from numba's cache in about 1 s); with ``--dist loadgroup`` (pyproject's addopts)
+these tests share one xdist worker, so the suite's other worker never compiles them. An
+unmarked test that runs them is still right, only slower in a cold run."""
+
 TABLE1_BOUNDS = bounds_of(paper.TABLE1)
 TABLE3_BOUNDS = bounds_of(paper.TABLE3)
 

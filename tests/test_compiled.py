@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import RK45
 
 import tvaopt
-from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
+from helpers import COMPILED_KERNELS, NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
 from tvaopt.errors import FAILED_OBJECTIVE, InputError, SimulationError
 from tvaopt.model import Coupling, Drivetrain, dmf, dmf_tmd, dmf_two_stage
 from tvaopt.solvers import _dopri, compiled, evaluate, simulate
@@ -30,6 +30,7 @@ def test_the_pair_is_scipys_dormand_prince():
     np.testing.assert_allclose(_dopri.P, RK45.P, rtol=1e-15, atol=1e-15)
 
 
+@COMPILED_KERNELS
 def test_same_steps_as_scipy_rk45():
     """Same pair, same step-size control, same start: the measures of a network without
     element states match scipy's RK45 at the same tolerances (not only to the tolerance)."""
@@ -44,6 +45,7 @@ def test_same_steps_as_scipy_rk45():
 
 @pytest.mark.parametrize(("model", "bounds", "extra"), [
     (dmf, TABLE1_BOUNDS, []), (dmf_tmd, TABLE3_BOUNDS, ["std_Tf0", "ptp_Tf0"])])
+@COMPILED_KERNELS
 def test_agrees_with_the_exact_solver(model, bounds, extra):
     d = random_designs(bounds, 20, seed=7)
     ms = STD_PTP + extra
@@ -54,6 +56,7 @@ def test_agrees_with_the_exact_solver(model, bounds, extra):
         np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
 
 
+@COMPILED_KERNELS
 def test_time_series_agrees_with_the_exact_solver():
     t = np.linspace(0.0, 0.3, 601)
     c = simulate(dmf(), NOMINAL, 1100, solver="compiled", t=t)
@@ -64,6 +67,7 @@ def test_time_series_agrees_with_the_exact_solver():
     np.testing.assert_allclose(c.x, ex.x, atol=1e-9)
 
 
+@COMPILED_KERNELS
 def test_a_batch_is_its_rows():
     d = random_designs({**TABLE1_BOUNDS, "k2": (20000, 60000), "theta1": (0.02, 0.04)}, 6,
                        seed=3)
@@ -103,6 +107,7 @@ def test_options_are_checked():
                  scenario=Scenario(response="steady"))
 
 
+@COMPILED_KERNELS
 def test_failures_raise_or_give_nan_by_policy():
     loose = {**NOMINAL, "k1": np.array([12732.0, 0.0]), "c1": 0.0}  # a primary held by nothing
     with pytest.raises(SimulationError, match=r"design 1 at 800 rpm: no static equilibrium"):
@@ -125,6 +130,7 @@ def test_kernel_cache_key_covers_the_inlined_sources():
             "_dopri.py", "_network.py"} <= names
 
 
+@COMPILED_KERNELS
 def test_step_size_collapse_is_a_failed_design_never_a_number():
     """An end stop of 1e36 N m/rad needs steps below the spacing of the floating-point
     times: the solver raises, and the Problem's failure policy makes it a failed design while
@@ -147,6 +153,7 @@ def test_tolerance_below_the_floating_point_limit_is_rejected():
         evaluate(dmf(), NOMINAL, 800, ["std_Tg"], solver="compiled", rtol=1e-300)
 
 
+@COMPILED_KERNELS
 def test_nonlinear_problems_default_to_the_compiled_solver_and_one_call(monkeypatch, tmp_path):
     """A problem file without ``solver`` on a nonlinear model uses ``compiled``, and the
     pymoo Problem hands it the whole population at once (no elementwise loop)."""
@@ -174,6 +181,7 @@ def _nominal_arc_spring(_: int) -> float:
     return float(p.evaluate(p.design_vector("nominal")[None])[0, 0])
 
 
+@COMPILED_KERNELS
 def test_workers_forked_after_the_parent_ran_the_kernels_and_threads_take_turns():
     """A study run validates (runs the kernels) in the parent, then forks its workers: with
     GNU OpenMP as numba's threading layer the workers were killed. Python threads calling
@@ -272,6 +280,7 @@ def test_a_step_below_the_smallest_is_raised_to_it_and_taken_as_scipy_does():
     assert t_new == ref.t == t + 10 * (np.nextafter(t, np.inf) - t)
 
 
+@COMPILED_KERNELS
 def test_two_stage_spring_on_a_later_coupling_through_both_integrators():
     """A two-stage spring on the second coupling of a chain (its own first-stage stiffness
     and index, unlike the first coupling's): compiled against the ivp solver's separate
@@ -298,6 +307,7 @@ def test_two_stage_spring_on_a_later_coupling_through_both_integrators():
         np.testing.assert_allclose(a[m], b[m], rtol=1e-6, err_msg=m)
 
 
+@COMPILED_KERNELS
 def test_elements_on_two_couplings_through_both_integrators():
     """Nonlinear elements on different couplings (a two-stage spring between the flywheels,
     end stops in the clutch): each element acts on its own coupling. Compiled against the
@@ -326,6 +336,7 @@ def test_elements_on_two_couplings_through_both_integrators():
         assert np.all(np.abs(a[m] / lin[m] - 1) > 1e-3)
 
 
+@COMPILED_KERNELS
 def test_element_states_are_held_to_the_tighter_tolerance():
     """A friction slider's position is a memory whose errors never decay, so the compiled
     integrator holds element states :data:`~tvaopt.solvers._dopri.ELEMENT_TOLERANCE` tighter
@@ -355,6 +366,7 @@ def resonator() -> Drivetrain:
         "couplings": [{"name": "Tg", "between": ["h", "drive"], "k": 1.0e4, "c": 0.5}]})
 
 
+@COMPILED_KERNELS
 def test_a_peak_in_the_windows_last_sample_interval_is_refined():
     """A lightly damped inertia forced at its natural frequency: the oscillation grows, so
     the largest peak of a window is its last one. With the window ending a little after that
@@ -385,6 +397,7 @@ def test_a_peak_in_the_windows_last_sample_interval_is_refined():
     assert worst < 1e-8
 
 
+@COMPILED_KERNELS
 def test_a_window_starting_on_a_falling_slope_has_its_maximum_at_its_start():
     """The same resonator, its window starting a little after a peak (1e-4 to 3e-2 periods)
     and ending 0.3 periods later, before the trough: the signal falls all the way, so the
@@ -415,6 +428,7 @@ def test_a_window_starting_on_a_falling_slope_has_its_maximum_at_its_start():
 
 
 @pytest.mark.parametrize("solver", ["compiled", "ivp"])
+@COMPILED_KERNELS
 def test_a_peak_just_inside_the_windows_first_sample_interval_is_refined(solver):
     """The same resonator, its window starting a little before a peak (1e-4 to 3e-2 periods)
     and ending 0.3 periods later: the window's maximum is that peak, which can lie inside
@@ -458,6 +472,7 @@ def _assert_agrees_with_exact(d, speeds, sc):
         np.testing.assert_allclose(c[m], ex[m], rtol=1e-7, err_msg=m)
 
 
+@COMPILED_KERNELS
 def test_engine_orders_with_phases_agree_with_the_exact_solver():
     """Two engine orders with non-zero phases (the phase enters the compiled right-hand
     side's own torque formula) and a window starting after t = 0."""
@@ -509,6 +524,7 @@ def test_compiled_torques_run_as_python_read_each_elements_own_parameters(monkey
 
 
 @pytest.mark.parametrize("amplitude", [0.0, 1e-3, 1.0])
+@COMPILED_KERNELS
 def test_drive_oscillations_of_any_amplitude_agree_with_the_exact_solver(amplitude):
     """The drive's oscillation through the compiled right-hand side's loads, whose shortcut
     for no oscillation must be taken at an amplitude of exactly zero only (1.0 rad is
@@ -517,6 +533,7 @@ def test_drive_oscillations_of_any_amplitude_agree_with_the_exact_solver(amplitu
                                               "phase": 0.4}, "t_end": 0.3})
     _assert_agrees_with_exact(random_designs(TABLE1_BOUNDS, 2, seed=4), [1000], sc)
 
+@COMPILED_KERNELS
 def test_time_series_is_scipys_rk45_step_for_step():
     """The compiled time series (``series_row``) against scipy's RK45 on the same compiled
     right-hand side, tolerances and output times: the same integrator, so the same steps and
@@ -545,6 +562,7 @@ def test_time_series_is_scipys_rk45_step_for_step():
     assert np.all(dev < 1e-8), dev
 
 
+@COMPILED_KERNELS
 def test_a_sampled_peak_below_the_running_maximum_is_refined_when_it_may_be_higher():
     """Three engine orders make maxima of near-equal height: a sampled local maximum can sit
     below the running maximum while the true peak between the samples is above it, so the

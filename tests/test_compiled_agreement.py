@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import tvaopt
+from helpers import COMPILED_KERNELS
 from tvaopt.solvers import evaluate
 
 PROBLEMS = ("dmf_two_stage", "dmf_arc_spring", "dmf_cpva")
@@ -47,6 +48,7 @@ def largest_error(problem: str, n: int, seed: int) -> tuple[float, dict[str, flo
 
 
 @pytest.mark.parametrize("problem", PROBLEMS)
+@COMPILED_KERNELS
 def test_two_designs_agree_with_dop853(problem):
     worst, per = largest_error(problem, 2, seed=11)
     assert worst <= 1e-6, per

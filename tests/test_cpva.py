@@ -16,6 +16,7 @@ from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
 import tvaopt
+from helpers import COMPILED_KERNELS
 from tvaopt.errors import InputError
 from tvaopt.model import from_dict
 from tvaopt.model.pendulums import path_terms
@@ -133,6 +134,7 @@ def test_free_motion_conserves_energy(path):
 @pytest.mark.parametrize(("solver", "options"), [
     ("ivp", TIGHT), ("compiled", {"rtol": 1e-11, "atol": 1e-13})])
 @pytest.mark.parametrize(("amplitude", "rtol"), [(25.0, 1e-3), (2.5, 1e-5)])
+@COMPILED_KERNELS
 def test_small_amplitude_nonlinear_response_is_the_linear_one(solver, options, amplitude,
                                                               rtol):
     """Each integrating solver's own full pendulum equations tend to the linearised ones
@@ -214,6 +216,7 @@ def test_rotating_inertia_by_hand():
     np.testing.assert_allclose(p.model.rotating_inertia(d), expected, rtol=1e-14)
 
 
+@COMPILED_KERNELS
 def test_two_pendulum_sets_through_both_integrators():
     """Two sets of different mass, radius, order and path on one host: each integrator's
     own equations (the compiled right-hand side indexes every set's values)."""
@@ -264,6 +267,7 @@ def geared_host_with_pendulum() -> tvaopt.model.Drivetrain:
 
 @pytest.mark.parametrize(("solver", "options"), [
     ("ivp", TIGHT), ("compiled", {"rtol": 1e-11, "atol": 1e-13})])
+@COMPILED_KERNELS
 def test_pendulum_behind_a_gear_stage_turns_at_its_hosts_speed(solver, options):
     """The host turns at omega / 2.5: the pendulum's centrifugal field (and its tuning, in
     orders of the host's speed) follows the host, not the engine. At small amplitude each

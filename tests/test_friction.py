@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from helpers import COMPILED_KERNELS
 from tvaopt.model import EngineOrder, EngineTorque, LoadDrive, dmf_arc_spring
 from tvaopt.model.kinds import KINDS
 from tvaopt.model.schema import from_dict
@@ -77,6 +78,7 @@ def rig():
 
 
 @pytest.mark.parametrize("solver", ["compiled", "ivp"])
+@COMPILED_KERNELS
 def test_solvers_reproduce_the_loop_energy(solver):
     A, speed_rpm, T0, mu_r, clearance = 6 * SLIP, 600.0, 12.0, 2e-4, 1.5 * SLIP
     omega = 2 * np.pi * speed_rpm / 60
@@ -101,6 +103,7 @@ STOP_DESIGN = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9, "k2": 12732.0, "
 
 
 @pytest.mark.parametrize("k_stop", [2e5, 1e6])
+@COMPILED_KERNELS
 def test_stop_limits_the_twist_to_its_angle_plus_compliance(k_stop):
     stop, k1 = 0.03, STOP_DESIGN["k1"]
     free, _ = evaluate(dmf_arc_spring(), {**STOP_DESIGN, "theta_stop": 1.0, "k_stop": k_stop},
@@ -115,6 +118,7 @@ def test_stop_limits_the_twist_to_its_angle_plus_compliance(k_stop):
     assert v["max_twist"][0, 0] < 0.5 * (stop + free["max_twist"][0, 0])
 
 
+@COMPILED_KERNELS
 def test_static_start_solves_the_piecewise_linear_springs():
     """Mean torque 300 N m through a first stage to 0.01 rad, a second stage and stops."""
     Tm, k1, k2, th1, ks, stop = 300.0, 12732.0, 30000.0, 0.01, 4e5, 0.014
@@ -132,6 +136,7 @@ def test_static_start_solves_the_piecewise_linear_springs():
 
 
 @pytest.mark.parametrize("solver", ["compiled", "ivp"])
+@COMPILED_KERNELS
 def test_time_series_states_are_the_inertias_only(solver):
     """A friction slider's state is internal: the result's angles and rates are those of
     the two flywheels, and agree between the integrators."""
@@ -250,6 +255,7 @@ def test_centrifugal_friction_takes_the_speed_of_its_geared_inertia(solver):
                                    atol=1e-6 * want["std_Ta"][0, 0])
 
 
+@COMPILED_KERNELS
 def test_friction_beside_a_pendulum_starts_at_its_static_twist_in_both_integrators():
     """A friction slider's state comes after the angles and rates of the inertias and of the
     pendulums (2 (n_inertias + n_pendulums) of them): in a network with both, its slider on

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import tvaopt
-from helpers import TABLE3_BOUNDS, random_designs
+from helpers import COMPILED_KERNELS, TABLE3_BOUNDS, random_designs
 from tvaopt.cli import main as cli
 from tvaopt.errors import InputError
 from tvaopt.model import from_dict, to_dict
@@ -184,6 +184,7 @@ def test_output_rows_are_built_for_any_rows_in_any_order(name, speed):
 
 @pytest.mark.parametrize(("solver", "options"), [
     ("ivp", TIGHT), ("compiled", {"rtol": 1e-10, "atol": 1e-12})])
+@COMPILED_KERNELS
 def test_truck_driveline_exact_equals_the_integrators(solver, options):
     """Gear stages and the road load through each integrator's own equations of motion."""
     X = tvaopt.load_problem("truck_driveline", speed=800).design_vector("nominal")[None]
@@ -223,6 +224,7 @@ def test_range_problem_reads_the_network_of_another_file():
 
 # ---- problems behave as pymoo users expect -----------------------------------------------
 @pytest.mark.parametrize("name", sorted(list_problems()))
+@COMPILED_KERNELS
 def test_every_shipped_problem_prints_pickles_and_copies(name):
     from tvaopt.problems.spec import load_spec
     spec = load_spec(list_problems()[name])
@@ -356,6 +358,7 @@ def test_truck_rotating_inertia_by_hand():
 
 
 @pytest.mark.parametrize("solver", ["compiled", "ivp"])
+@COMPILED_KERNELS
 def test_road_load_on_the_first_listed_inertia(solver):
     """The road load's inertia first in the list (index 0): the integrators' static start
     and equations must still apply it (mean and oscillation against the exact solver)."""
@@ -373,6 +376,7 @@ def test_road_load_on_the_first_listed_inertia(solver):
 
 
 @pytest.mark.parametrize("solver", ["compiled", "ivp"])
+@COMPILED_KERNELS
 def test_road_load_through_the_nonlinear_equations(solver):
     """The same network with its spring made a two-stage one whose second stage starts at
     10 rad, a twist never reached here: the integrators take their nonlinear right-hand
@@ -397,6 +401,7 @@ def test_road_load_through_the_nonlinear_equations(solver):
 @pytest.mark.parametrize(("solver", "kind"), [
     ("exact", "linear"), ("compiled", "linear"), ("ivp", "linear"),
     ("compiled", "two_stage"), ("ivp", "two_stage")])  # exact: linear networks only
+@COMPILED_KERNELS
 def test_static_angles_on_a_road_load_are_the_minimum_norm_ones(solver, kind):
     """With a road load the static equilibrium is a family x + phi s (s the speed factors:
     a rigid rotation twists nothing); every solver starts from its minimum-norm member, so

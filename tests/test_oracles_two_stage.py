@@ -11,6 +11,7 @@ from __future__ import annotations
 import pytest
 
 import tvaopt
+from helpers import COMPILED_KERNELS
 from time_domain_oracle import PAPER_TM, dmf_run, two_stage_static_twist
 from tvaopt.model import EngineOrder, EngineTorque, dmf_two_stage
 
@@ -24,6 +25,7 @@ MEASURES = ["std_Tg", "ptp_Tg", "std_Tf", "ptp_twist", "mean_twist"]
 
 
 @solvers
+@COMPILED_KERNELS
 def test_vanishing_first_stage_with_equal_slopes_is_the_linear_dmf(solver):
     """theta1 -> 0 and k2 = k1: the linear DMF with k = k1."""
     lin, _ = tvaopt.evaluate(tvaopt.dmf(), NOMINAL, [900.0, 1500.0], MEASURES)
@@ -34,6 +36,7 @@ def test_vanishing_first_stage_with_equal_slopes_is_the_linear_dmf(solver):
 
 
 @solvers
+@COMPILED_KERNELS
 def test_vanishing_first_stage_is_the_linear_dmf_with_the_second_slope(solver):
     """theta1 -> 0: every twist is in stage 2, so T = k2 theta: the linear DMF with k = k2."""
     k2 = 20000.0
@@ -54,6 +57,7 @@ def test_vanishing_first_stage_is_the_linear_dmf_with_the_second_slope(solver):
     (600.0, 1e-4, 1e4 * NOMINAL["k1"]),
 ])
 @solvers
+@COMPILED_KERNELS
 def test_static_twist_under_constant_torque(T, theta1, k2, solver):
     """No oscillating torque: the DMF sits at the analytic angle of its stage."""
     quiet = tvaopt.Scenario(engine=EngineTorque(T, (EngineOrder(3.0, 0.0, 0.0),)),
@@ -72,6 +76,7 @@ def test_static_twist_under_constant_torque(T, theta1, k2, solver):
 
 
 @solvers
+@COMPILED_KERNELS
 def test_static_twist_is_where_the_response_starts(solver):
     d = {**NOMINAL, "k2": 40000.0, "theta1": 0.01}
     r = tvaopt.simulate(dmf_two_stage(), d, 800.0, solver=solver, t=[0.0, 1e-4],
@@ -84,6 +89,7 @@ def test_static_twist_is_where_the_response_starts(solver):
 
 @pytest.mark.parametrize(("speed", "theta1"), [(800.0, 0.03), (1100.0, 0.025)])
 @solvers
+@COMPILED_KERNELS
 def test_engaging_second_stage_matches_hand_written_piecewise_dmf(speed, theta1, solver):
     """Oscillation across the kink (the twist crosses theta1 every cycle)."""
     k2 = 40000.0

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import tvaopt
+from helpers import COMPILED_KERNELS
 
 NOMINAL = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9}
 
@@ -45,6 +46,7 @@ def test_mean_rotation_is_the_engine_speed_without_gears():
 
 
 @pytest.mark.parametrize("solver", ["exact", "steady", "compiled", "ivp"])
+@COMPILED_KERNELS
 def test_no_signals_gives_the_states_alone(solver):
     """``signals=[]`` asks for the states only: every solver returns them, equal to those of
     a call with signals, and no signal (the closed-form solvers used to fail on an empty

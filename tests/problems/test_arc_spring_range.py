@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 import tvaopt
+from helpers import COMPILED_KERNELS
 
 
 def test_the_100_rpm_grid_keeps_the_named_designs_integrals():
@@ -18,6 +19,7 @@ def test_the_100_rpm_grid_keeps_the_named_designs_integrals():
     assert np.max(np.abs(coarse.evaluate(X) / fine.evaluate(X) - 1)) < 3e-3
 
 
+@COMPILED_KERNELS
 def test_without_its_nonlinear_elements_it_is_the_linear_range_problem():
     arc = tvaopt.load_problem("dmf_arc_spring_range")
     lin = tvaopt.load_problem("dmf_range", speeds=list(arc.speeds))

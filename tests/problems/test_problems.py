@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from pymoo.optimize import minimize
 
+from helpers import COMPILED_KERNELS
 from tvaopt.compare.algorithms import make_algorithm
 from tvaopt.errors import InputError
 from tvaopt.model import dmf
@@ -235,6 +236,7 @@ def test_failed_rows_never_reach_a_pareto_file(tmp_path):
 @pytest.mark.parametrize(("solver", "options"), [
     ("ivp", {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}),
     ("compiled", {"rtol": 1e-10, "atol": 1e-12})])
+@COMPILED_KERNELS
 def test_nonlinear_problem_file_runs_through_both_integrators(solver, options):
     p = load_problem("dmf_two_stage", speed=900, solver=solver, solver_options=options)
     assert p.elementwise == (solver == "ivp") and p.spec.solver == solver

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from helpers import COMPILED_KERNELS
 from tvaopt.cli import main
 
 BAD = Path(__file__).parent / "bad_configs"
@@ -39,6 +40,7 @@ def test_bad_config_one_line_exit_2(name, capsys, tmp_path):
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
 
 
+@COMPILED_KERNELS
 def test_shipped_configs_validate(capsys):
     root = Path(__file__).parents[2] / "configs"
     folders = [root / "paper", root / "beyond", root / "compare"]
