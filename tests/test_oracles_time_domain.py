@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import tvaopt
+from helpers import COMPILED_KERNELS
 from time_domain_oracle import (
     PAPER_CV,
     PAPER_KV,
@@ -27,6 +28,7 @@ TABLE2_1200 = {"k1": 11157.0, "c1": 64.0, "Jp": 3.4, "Js": 2.0}
 TMD = {**NOMINAL, "k0": 8000.0, "J0": 0.1, "c0": 0.03}
 ORDERS = ((3.0, 500.0, 0.7), (1.5, 150.0, -1.2), (6.0, 90.0, 2.5))
 TIGHT = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-12}
+COMPILED_TIGHT = {"rtol": 1e-11, "atol": 1e-12}
 RTOL = 1e-8  # measured agreement is ~1e-12 for exact and ~4e-12 for ivp at TIGHT
 
 
@@ -150,11 +152,14 @@ def test_steady_extrema_of_two_orders_for_several_signals_at_once(speed):
         assert 0.0 <= series[s].min() - lo < 1e-9 * scale
 
 
-@pytest.mark.parametrize("solver", ["exact", "ivp"])
+@pytest.mark.parametrize("solver", ["exact", "ivp", "compiled"])
+@COMPILED_KERNELS
 def test_time_series_and_signal_definitions(solver):
+    """Each solver's time series (from t = 0, so the first sample is the static start's)
+    against the hand-written oracle, and its signals by their definitions."""
     speed, sc = 1300.0, scenario(((3.0, 500.0, 1.1), (1.0, 80.0, -0.5)))
     t = np.linspace(0.0, 0.4, 801)
-    opts = TIGHT if solver == "ivp" else {}
+    opts = {"ivp": TIGHT, "compiled": COMPILED_TIGHT}.get(solver, {})
     r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, speed, scenario=sc, solver=solver, t=t, **opts)
     run = dmf_run(NOMINAL, speed, 0.4, orders=((3.0, 500.0, 1.1), (1.0, 80.0, -0.5)))
     omega = 2 * np.pi * speed / 60
