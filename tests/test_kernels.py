@@ -283,6 +283,32 @@ def test_threads_do_not_change_the_numbers():
         np.testing.assert_array_equal(one[m], many[m])
 
 
+def test_one_thread_or_one_part_runs_in_the_calling_thread():
+    """``thread_map`` on 1 thread, or with a single part, is serial in the calling thread
+    (the threads module's docstring: no pool thread for a one-row batch); with 2 threads and
+    several parts, the pool's threads run them."""
+    import threading
+
+    import numba
+
+    from tvaopt.solvers._threads import thread_map
+
+    def ident(_):
+        return threading.get_ident()
+
+    me = threading.get_ident()
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        assert thread_map(ident, [0, 1, 2]) == [me] * 3
+        if numba.config.NUMBA_NUM_THREADS >= 2:
+            numba.set_num_threads(2)
+            assert thread_map(ident, [0]) == [me]
+            assert me not in thread_map(ident, [0, 1])
+    finally:
+        numba.set_num_threads(old)
+
+
 def _inverses_in_a_fork(parts: list, queue) -> None:
     import numba
 
