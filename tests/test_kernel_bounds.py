@@ -23,6 +23,9 @@ from tvaopt.scenario import Scenario
 from tvaopt.solvers import _extrema, _qep, exact
 from tvaopt.solvers._forcing import Outputs
 
+# the checked copies compile in about 10 s: one xdist worker runs the file (--dist loadgroup)
+pytestmark = pytest.mark.xdist_group("kernel-bounds")
+
 
 def bounds_checked(func, **callees):
     """``func`` (a numba dispatcher) compiled again from its Python source with bounds
