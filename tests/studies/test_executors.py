@@ -68,3 +68,42 @@ def test_a_run_loads_its_configs_with_the_collector_paused(tmp_path, monkeypatch
     with pytest.raises(RuntimeError, match="stop here"):
         runner.run([tmp_path], tmp_path / "out", workers=1, quiet=True)
     assert seen == [False] and gc.isenabled()
+
+
+_FAILED_ADDRESS_THEN_A_COLLECTION = """
+import gc
+from distributed.utils import LoopRunner
+from tvaopt.errors import InputError
+from tvaopt.studies.executors import DaskExecutor
+
+start = LoopRunner._start_unlocked
+
+def collecting_start(self):
+    gc.collect()  # a collection while the class-wide LoopRunner lock is held
+    return start(self)
+
+for address in ("not an address", "foo://host:1", "foo://host:2"):
+    try:
+        DaskExecutor(address)
+    except InputError:
+        pass
+    LoopRunner._start_unlocked = collecting_start
+print("no deadlock")
+"""
+
+
+def test_a_failed_dask_address_leaves_no_client_to_deadlock_a_later_one():
+    """``Client(address)`` that fails leaves a half-made client in a reference cycle whose
+    finaliser closes its loop runner. A garbage collection inside a later client's start
+    (distributed's class-wide ``LoopRunner`` lock held) ran that finaliser there and hung
+    the process (seen in the fast suite: the CLI's bad-address tests, one after the other).
+    Here every later start collects: the executor must have finalised its failed client
+    already. In a subprocess, so a regression fails on the timeout instead of hanging."""
+    pytest.importorskip("distributed")
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", _FAILED_ADDRESS_THEN_A_COLLECTION],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "no deadlock"

@@ -254,13 +254,19 @@ class DaskExecutor:
             if not isinstance(address, str) or not address:
                 raise InputError("--dask", address, "the address of a running Dask scheduler, "
                                  "e.g. tcp://127.0.0.1:8786, or a distributed.Client")
+            failed = ""
             try:
                 self.client = Client(address, timeout=CONNECT_TIMEOUT)
             except (OSError, TimeoutError, ValueError, TypeError) as exc:
-                why = (str(exc).splitlines() or [""])[0]
+                failed = f"{type(exc).__name__}: {(str(exc).splitlines() or [''])[0]}"
+            if failed:
+                # The half-made Client is garbage in a reference cycle, with a finaliser
+                # (Client.__del__ closes its loop runner). Left to a later collection, which
+                # may run inside another Client's start while distributed's class-wide
+                # LoopRunner lock is held, it deadlocks there: finalise it now, no lock held.
+                gc.collect()
                 raise InputError("--dask", address, "the address of a running Dask scheduler, "
-                                 f"e.g. tcp://127.0.0.1:8786 (connecting failed: "
-                                 f"{type(exc).__name__}: {why})") from None
+                                 f"e.g. tcp://127.0.0.1:8786 (connecting failed: {failed})")
         self._own = not isinstance(address, Client)
         self.name = f"dask ({self.client.scheduler.address})"
 
