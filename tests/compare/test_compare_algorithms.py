@@ -165,6 +165,8 @@ def test_numba_functions_compiled_without_a_cache_get_one(tmp_path, monkeypatch)
         "    @staticmethod\n"
         "    @njit\n"
         "    def thrice(x):\n        return 3.0 * x\n")
+    import numba
+    monkeypatch.setattr(numba.config, "CACHE_DIR", "")  # numba's default place, __pycache__
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.delitem(sys.modules, "uncached_mod", raising=False)
     stats = []
