@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from helpers import chain, chain_designs
+from helpers import TABLE1_BOUNDS, chain, chain_designs, random_designs
 from tvaopt.model import dmf, from_dict
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import _extrema, _qep, exact
@@ -82,14 +82,11 @@ def test_search_with_its_extremum_at_either_end_of_the_window(checked_extrema, N
 
 
 def test_extrema_rows_on_transient_signals(checked_extrema):
-    """The whole chain on the exact solver's transient signals of random DMF designs, with an
-    inactive row; the same numbers as the unchecked kernel."""
+    """The whole chain on the exact solver's transient signals of random DMF designs (Table 1's
+    bounds), with an inactive row; the same numbers as the unchecked kernel."""
     *_, rows = checked_extrema
     model = dmf()
-    rng = np.random.default_rng(7)
-    d = {"k1": rng.uniform(1e4, 4e4, 3), "c1": rng.uniform(1.0, 100.0, 3),
-         "Jp": rng.uniform(0.1, 0.5, 3), "Js": rng.uniform(0.1, 0.5, 3)}
-    system = model.assemble(d)
+    system = model.assemble(random_designs(TABLE1_BOUNDS, 3, 7))
     out = Outputs.signals(system, system.signal_rows(["Tg", "Tf", "twist"]))
     sc = Scenario(t_start=0.3)
     es, ok = exact.transient_expsum(system, np.array([[900.0, 1700.0]]) * np.pi / 30, sc, out)
