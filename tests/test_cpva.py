@@ -287,6 +287,16 @@ def test_pendulum_behind_a_gear_stage_turns_at_its_hosts_speed(solver, options):
     assert s.K[0, 2, 2] == pytest.approx(m * (r * n * w_h) ** 2, rel=1e-12)
 
 
+def test_rotating_inertia_of_a_geared_host_and_its_pendulum_by_hand():
+    """Behind the gear stage everything turns at omega / 2.5, so the host and its pendulums'
+    mass at the vertex radius R0 = r (1 + n^2) count with 1 / 2.5^2 (the kinetic energy of
+    steady rotation at the engine speed; the network's numbers written out)."""
+    R0 = 0.02 * (1 + 3.0**2)
+    expected = 0.6 + (1.5 + 4 * 0.5 * R0**2) / 2.5**2
+    got = geared_host_with_pendulum().rotating_inertia({})
+    np.testing.assert_allclose(got, expected, rtol=1e-14)
+
+
 @pytest.mark.parametrize("solver", ["exact", "ivp"])
 def test_simulated_absolute_motion_of_a_geared_host_and_its_pendulum(solver):
     """``simulate``'s absolute angles and rates: each inertia turns at its own steady speed
