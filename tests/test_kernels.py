@@ -424,3 +424,74 @@ def test_no_oscillating_torque_gives_no_oscillation(model):
     assert np.all(v["std_Tg"] == 0.0) and np.all(v["std_Tf"] == 0.0)
     np.testing.assert_allclose(v["mean_Tg"], 300.0, rtol=1e-12)
     np.testing.assert_allclose(v["mean_Tf"], 300.0, rtol=1e-12)
+
+
+def test_run_rows_refuses_a_numba_kernel_that_keeps_the_gil():
+    """A kernel compiled without ``nogil=True`` would run its ranges one after another on
+    the threads (the same numbers, only slower): refused by name; a nogil kernel runs."""
+    from numba import njit
+
+    from tvaopt.solvers._threads import run_rows
+
+    def fill(lo, hi, dst):
+        for r in range(lo, hi):
+            dst[r] = r
+
+    out = np.zeros(4)
+    with pytest.raises(TypeError, match="fill is compiled without nogil=True"):
+        run_rows(njit(fill), 4, out)
+    assert not out.any()
+    run_rows(njit(nogil=True)(fill), 4, out)
+    np.testing.assert_array_equal(out, np.arange(4.0))
+
+
+def _numba_functions():
+    """Every numba function of tvaopt made at a module's top level (imported ones counted in
+    the module that makes them), and the compiled solver's kernels and probes, by module."""
+    import importlib
+    import pkgutil
+    import sys
+
+    from numba.core.dispatcher import Dispatcher
+
+    import tvaopt
+    from tvaopt.solvers import compiled
+
+    found = {}
+    for info in pkgutil.walk_packages(tvaopt.__path__, "tvaopt."):
+        mod = importlib.import_module(info.name)
+        for name, obj in vars(mod).items():
+            if not isinstance(obj, Dispatcher):
+                continue
+            home = sys.modules.get(obj.py_func.__module__)  # None: made by exec here
+            if home not in (None, mod) and any(v is obj for v in vars(home).values()):
+                continue  # imported here; counted where it is made
+            found[f"{info.name}.{name}"] = obj
+    for d in compiled.kernels():
+        found[f"tvaopt.solvers.compiled.kernels.{d.py_func.__name__}"] = d
+    for name, d in vars(compiled.probes()).items():
+        found[f"tvaopt.solvers.compiled.probes.{name}"] = d
+    return found
+
+
+PARTS_OF_THE_COMPILED_KERNELS = ("tvaopt.solvers._compiled_rhs.",
+                                 "tvaopt.solvers._compiled_rows.", "tvaopt.solvers._dopri.")
+
+
+def test_numba_disk_caches_follow_the_two_rules():
+    """The compiled solver's parts have no disk cache of their own (numba checks a cached
+    function against its own file only; the kernels and probes that inline them are cached
+    on a digest of every file they inline); every other numba function is cached, so no
+    process compiles what it could load (5-40 s a kernel). See ``solvers/compiled.py``."""
+    from numba.core.caching import NullCache
+
+    from tvaopt.solvers import compiled
+
+    funcs = _numba_functions()
+    parts = {k for k in funcs if k.startswith(PARTS_OF_THE_COMPILED_KERNELS)}
+    sources = {p.rsplit("/", 1)[-1] for p in compiled.kernel_sources()}
+    assert {"_compiled_rhs.py", "_compiled_rows.py", "_dopri.py"} <= sources
+    assert len(parts) >= 25 and len(funcs) - len(parts) >= 45  # all of them were found
+    cached = {k for k, d in funcs.items() if not isinstance(d._cache, NullCache)}
+    assert sorted(parts & cached) == []
+    assert sorted(set(funcs) - parts - cached) == []

@@ -78,7 +78,18 @@ def run_rows(kernel: Callable[..., Any], rows: int, *args: Any) -> None:
     ``hi - 1`` of a batch and writes them into output arrays among ``args``: rows are
     independent, so the ranges run at once and the results do not depend on the split. An
     exception raised by one range is raised here.
+
+    Raises
+    ------
+    TypeError
+        If ``kernel`` is a numba function compiled without ``nogil=True``: it would hold the
+        GIL, and its ranges would run one after another on the threads (a plain Python
+        callable is accepted, for tests).
     """
+    options = getattr(kernel, "targetoptions", None)
+    if options is not None and options.get("nogil") is not True:
+        raise TypeError(f"run_rows: the numba kernel {kernel.py_func.__qualname__} is "
+                        "compiled without nogil=True, so its row ranges would not run at once")
     ranges = row_ranges(rows)
     if len(ranges) == 1:
         kernel(0, rows, *args)

@@ -24,7 +24,12 @@ at once (see :mod:`tvaopt.solvers._threads`).
 Compilation: the kernels are cached on disk by numba (first call in a fresh environment
 about a minute, later processes load them in about a second). The cache key covers every
 source file whose code the kernels inline (the kind table's torque functions, the pendulum
-paths, the right-hand side, the integrator), so editing a kind recompiles.
+paths, the right-hand side, the integrator), so editing a kind recompiles. The parts in
+:mod:`~tvaopt.solvers._compiled_rhs`, :mod:`~tvaopt.solvers._compiled_rows` and
+:mod:`~tvaopt.solvers._dopri` have no disk cache of their own: numba checks a cached
+function against its own file only, so a cached part would be loaded stale after an edit of
+another file it calls. Every other numba function of tvaopt is cached (no process compiles
+what it could load); ``tests/test_kernels.py`` checks both rules.
 """
 
 from __future__ import annotations
