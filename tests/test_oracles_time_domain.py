@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import tvaopt
-from helpers import COMPILED_KERNELS
+from helpers import COMPILED_KERNELS, TABLE1_BOUNDS, random_designs
 from time_domain_oracle import (
     PAPER_CV,
     PAPER_KV,
@@ -150,6 +150,31 @@ def test_steady_extrema_of_two_orders_for_several_signals_at_once(speed):
         hi, lo = together[f"max_{s}"][0, 0], together[f"min_{s}"][0, 0]
         assert 0.0 <= hi - series[s].max() < 1e-9 * scale
         assert 0.0 <= series[s].min() - lo < 1e-9 * scale
+
+
+def test_steady_extrema_of_two_orders_for_a_batch_of_designs():
+    """Several designs in one call at common speeds (each speed's period is searched for all
+    rows at once): every design's max and min equal that design evaluated alone, and
+    bracket a dense sampling (200k points a period) of its own steady time series by less
+    than 1e-9 of its range."""
+    two = ((3.0, 500.0, 0.3), (1.5, 200.0, 1.0))
+    sc = scenario(two, response="steady")
+    designs = random_designs(TABLE1_BOUNDS, 3, seed=11)
+    speeds = [900.0, 1400.0]
+    asked = ["max_Tg", "min_Tg", "max_twist", "min_twist"]
+    batch, ok = tvaopt.evaluate(tvaopt.dmf(), designs, speeds, asked, scenario=sc)
+    assert ok.all() and batch["max_Tg"].shape == (3, 2)
+    t = np.linspace(0.0, 2 * np.pi / (1.5 * 2 * np.pi * 900.0 / 60), 200_001)
+    for b in range(3):
+        one = {k: v[b:b + 1] for k, v in designs.items()}
+        alone, _ = tvaopt.evaluate(tvaopt.dmf(), one, speeds, asked, scenario=sc)
+        for m in asked:
+            np.testing.assert_allclose(batch[m][b], alone[m][0], rtol=1e-13, err_msg=m)
+        series = tvaopt.simulate(tvaopt.dmf(), one, 900.0, scenario=sc, solver="steady", t=t)
+        for s in ("Tg", "twist"):
+            scale = np.ptp(series[s])
+            assert 0.0 <= batch[f"max_{s}"][b, 0] - series[s].max() < 1e-9 * scale
+            assert 0.0 <= series[s].min() - batch[f"min_{s}"][b, 0] < 1e-9 * scale
 
 
 @pytest.mark.parametrize("solver", ["exact", "ivp", "compiled"])
