@@ -271,6 +271,9 @@ def test_analyze_checks_X_and_Y():
         (dict(X=X, Y=Y[:, None, None]), "Y.shape"),
         (dict(X=X, Y=np.column_stack([Y, Y])[:-2]), "Y.shape"),
         (dict(X=X[:-1], Y=Y[:-1]), "X.shape"),
+        # m N + 1 rows for N = 1 and N = 0: X's shape is wrong, not an N the caller gave
+        (dict(X=X[:3], Y=Y[:3]), r"X.shape = \(3, 2\) .*N >= 2"),
+        (dict(X=X[:1], Y=Y[:1]), r"X.shape = \(1, 2\) .*N >= 2"),
         (dict(X=X[:, :1], Y=Y), "X.shape"),
         (dict(X=bad_point, Y=Y), r"X\[6, 1\]"),
         (dict(X=X, Y=Y, N=3), "X.shape"),
