@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+import tvaopt
 from helpers import NOMINAL, TABLE1_BOUNDS, TABLE3_BOUNDS, random_designs
-from tvaopt.model import EngineOrder, EngineTorque, dmf, dmf_tmd
+from tvaopt.model import EngineOrder, EngineTorque, dmf, dmf_cpva, dmf_tmd
 from tvaopt.scenario import Scenario
 from tvaopt.solvers import evaluate, simulate
 
@@ -31,14 +34,39 @@ def test_exact_agrees_with_ivp_on_random_designs(model, bounds, measures, seed):
             np.testing.assert_allclose(ex[m], iv[m], rtol=1e-6, err_msg=f"{m} design {i}")
 
 
-def test_exact_batch_equals_one_by_one():
-    designs = random_designs(TABLE1_BOUNDS, 7, 3)
+TWO_ORDERS = Scenario(engine=EngineTorque(300.0, (EngineOrder(3.0, 500.0, 0.0),
+                                                   EngineOrder(1.5, 120.0, 0.4))))
+
+
+def _cpva_designs(n: int, seed: int) -> dict:
+    """Random designs of problems/dmf_cpva.toml's box, with its fixed parameters."""
+    p = tvaopt.load_problem("dmf_cpva", speed=1400)
+    box = {v.name: (v.lower, v.upper) for v in p.spec.variables}
+    return {**random_designs(box, n, seed), **{k: np.full(n, v) for k, v in
+                                               p.spec.parameters.items()}}
+
+
+@pytest.mark.parametrize("scenario", [Scenario(), TWO_ORDERS, Scenario(response="steady"),
+                                      dataclasses.replace(TWO_ORDERS, response="steady")],
+                         ids=["transient", "transient-two-orders", "steady",
+                              "steady-two-orders"])
+@pytest.mark.parametrize("model", ["dmf", "dmf_cpva"])  # rows per design, per design-speed
+def test_exact_batch_equals_one_by_one(model, scenario):
+    """A batch of designs in one call gives each design's numbers alone, for the transient
+    and the steady response, with one and two engine orders (the extremum search over a
+    common period), on a network whose rows are designs and on one whose rows are a design
+    at one speed (pendulums: the matrices depend on the speed)."""
+    net, designs = ((dmf(), random_designs(TABLE1_BOUNDS, 7, 3)) if model == "dmf"
+                    else (dmf_cpva(), _cpva_designs(5, 4)))
     speeds = [650.0, 1325.0, 1990.0]
-    batch, _ = evaluate(dmf(), designs, speeds, DMF_MEASURES)
-    for i in range(7):
-        one, _ = evaluate(dmf(), {k: v[i] for k, v in designs.items()}, speeds, DMF_MEASURES)
-        for m in DMF_MEASURES:
-            np.testing.assert_allclose(batch[m][i], one[m][0], rtol=1e-12)
+    ms = [*DMF_MEASURES, "max_Tg", "min_twist"]
+    batch, ok = evaluate(net, designs, speeds, ms, scenario=scenario)
+    assert ok.all()
+    for i in range(len(next(iter(designs.values())))):
+        one, _ = evaluate(net, {k: v[i] for k, v in designs.items()}, speeds, ms,
+                          scenario=scenario)
+        for m in ms:
+            np.testing.assert_allclose(batch[m][i], one[m][0], rtol=1e-12, err_msg=m)
 
 
 @pytest.mark.parametrize("model,design", [
