@@ -168,6 +168,54 @@ def test_only_the_friction_slider_is_an_element_state():
     assert encode(model, model.resolve(d)).n_states == 1
 
 
+def test_stateless_elements_are_handed_the_state_zero_by_both_integrators(monkeypatch):
+    """The kind table's contract (``tvaopt.model.kinds``): a kind without states is called
+    with the state 0.0. Each kind's torque function is wrapped to record the state it gets,
+    in the ivp right-hand side (a short run of the arc-spring DMF, whose one coupling
+    carries all three kinds) and in the compiled torques run as Python (numba's
+    ``py_func``), from the static start (no element states yet) and from a state vector
+    that holds the friction slider at 0.02 rad."""
+    from tvaopt.model.kinds import KIND_IDS
+    from tvaopt.solvers import _compiled_rhs as crhs
+    from tvaopt.solvers import _rhs
+    from tvaopt.solvers._network import encode, signal_codes
+    seen: dict[str, list[float]] = {name: [] for name in KINDS}
+    names = {i: name for name, i in KIND_IDS.items()}
+
+    def recording(name):
+        func = KINDS[name].torque.py_func
+
+        def torque(p, k, c, twist, rate, state, speed):
+            seen[name].append(float(state))
+            return func(p, k, c, twist, rate, state, speed)
+        return torque
+
+    monkeypatch.setattr(_rhs, "_KIND_FUNCS", {KIND_IDS[n]: recording(n) for n in KINDS})
+    d = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
+         "k_stop": 1e6}
+    model = dmf_arc_spring()
+    _, ok = evaluate(model, d, [900.0], ["std_Tf"], solver="ivp",
+                     scenario=Scenario(t_end=0.02))
+    assert ok.all()
+    ivp = {name: list(v) for name, v in seen.items()}
+    for v in seen.values():
+        v.clear()
+    monkeypatch.setattr(crhs, "_element_torque", lambda kind, *a: recording(names[kind])(*a))
+    codes, idx = signal_codes(model, ["Tf"])
+    iv, fv, _ = crhs.pack(encode(model, model.resolve(d)), Scenario(), codes, idx)
+    row, w = np.ascontiguousarray(fv[0]), np.zeros(iv[crhs.W_SIZE])
+    w[iv[crhs.W_TW]:iv[crhs.W_TW] + 2] = 0.05, 0.001
+    z = np.zeros(4 + 1)
+    z[4] = 0.02  # the slider's state
+    crhs.torques.py_func(z, -1, 90.0, iv, row, w)
+    crhs.torques.py_func(z, 4, 90.0, iv, row, w)
+    for calls, where in ((ivp, "ivp"), (seen, "compiled")):
+        for name in ("two_stage", "stop"):
+            assert calls[name] and set(calls[name]) == {0.0}, (where, name)
+        assert calls["friction"] and set(calls["friction"]) != {0.0}, where
+    assert seen["friction"] == [0.05, 0.02]  # at its twist from the static start, then z's
+
+
 def test_static_start_tangent_is_the_derivative_of_the_static_forces():
     """Newton's Jacobian of the static start (``_tangent``) against central differences of
     the static forces it solves for (``_static_residual``, elements unstressed): on the
