@@ -162,6 +162,25 @@ def test_repeated_eigenvalues_take_the_full_decomposition(monkeypatch):
         np.testing.assert_allclose(fast[m], ref[m], rtol=1e-12, err_msg=m)
 
 
+def test_symmetry_is_judged_to_1e_14_of_each_matrixs_largest_entry():
+    """The documented tolerance (SYMMETRY_TOL of each matrix's largest entry): K = [[1e6, 1],
+    [1 + d, 1]] is symmetric for d = 5e-9 (half of 1e-14 x 1e6), though d is far above
+    1e-14 of the entries of its own row, and not for d = 2e-8; per design of a batch, so a
+    second design 1e3 times stiffer does not loosen the first's tolerance."""
+    system = from_dict(chain(2)).assemble(chain_designs(2, 2, 6))
+
+    def with_k(*ds):
+        K = np.array([[[1e6 * f, 1.0], [1.0 + d, 1.0]] for f, d in zip((1.0, 1e3), ds,
+                                                                       strict=True)])
+        return dataclasses.replace(system, K=K, M=np.broadcast_to(np.eye(2), K.shape).copy(),
+                                   C=np.zeros_like(K))
+
+    assert exact._symmetric(with_k(5e-9, 0.0))
+    assert not exact._symmetric(with_k(2e-8, 0.0))
+    assert not exact._symmetric(with_k(0.0, 2e-5))  # 2e-5 > 1e-14 x 1e9
+    assert exact._symmetric(with_k(0.0, 5e-6))
+
+
 def test_a_non_symmetric_system_takes_the_full_decomposition(monkeypatch):
     model = from_dict(chain(5))
     system = model.assemble(chain_designs(5, 3, 6))
@@ -409,6 +428,32 @@ def test_refined_eigenvalues_are_lapacks_in_its_layout_or_flagged(case):
                 continue
             assert lam[b, j].imag > 0 and lam[b, j + 1] == np.conj(lam[b, j]), (case, b, j)
             j += 2
+
+
+def test_a_heavily_damped_mode_below_1_rad_s_is_flagged_by_its_damping_ratio():
+    """ZETA_MAX is a bound on the modal damping ratio c_j / (2 omega_j), also for a mode
+    below 1 rad/s (omega_j^2 < 1, where omega_j > omega_j^2): two inertias of 1 kg m^2, one on
+    a soft spring to the drive (k = 0.25, so omega^2 = 0.125 for both together) with c_j =
+    c x_a^2 = c / 2 on that mode, and 1e4 N m/rad between them. c = 3 gives a ratio of 2.1:
+    flagged for LAPACK; c = 1, a ratio of 0.71: refined, to LAPACK's eigenvalues."""
+    from tvaopt.solvers._qep import ZETA_MAX
+
+    def network(c):
+        return from_dict({"name": "slow", "engine": "a",
+                          "inertias": [{"name": "a", "J": 1.0}, {"name": "b", "J": 1.0}],
+                          "couplings": [{"name": "Ta", "between": ["a", "drive"], "k": 0.25,
+                                         "c": c},
+                                        {"name": "Tb", "between": ["a", "b"], "k": 1e4,
+                                         "c": 0.0}]}).assemble({})
+
+    w2, _, cm, _ = exact._undamped_modes(network(3.0))
+    assert w2[0, 0] < 1.0 and cm[0, 0] / (2 * np.sqrt(w2[0, 0])) > ZETA_MAX > cm[0, 0] / 2
+    assert not _refine(network(3.0))[1].any()
+    lam, good = _refine(network(1.0))
+    assert good.all()
+    ref = np.linalg.eigvals(network(1.0).state_matrix()[0])
+    np.testing.assert_allclose(np.sort_complex(lam[0]), np.sort_complex(ref), rtol=1e-12,
+                               atol=1e-12 * np.abs(ref).max())
 
 
 def test_a_nearly_repeated_slow_pair_is_flagged_by_the_networks_scale():
