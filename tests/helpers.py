@@ -35,6 +35,16 @@ def random_designs(bounds: dict[str, tuple[float, float]], n: int, seed: int
     return {k: rng.uniform(lo, hi, n) for k, (lo, hi) in bounds.items()}
 
 
+def tvaopt_modules() -> list:
+    """Every module of the tvaopt package, imported (for tests of rules that hold for all)."""
+    import importlib
+    import pkgutil
+
+    import tvaopt
+    return [tvaopt] + [importlib.import_module(m.name)
+                       for m in pkgutil.walk_packages(tvaopt.__path__, "tvaopt.")]
+
+
 def count_measure_rows(problem, monkeypatch) -> list[int]:
     """Record the batch size of every ``problem.measure`` call (one-batch assertions)."""
     rows: list[int] = []

@@ -41,9 +41,7 @@ TWO_ORDERS = Scenario(engine=EngineTorque(300.0, (EngineOrder(3.0, 500.0, 0.0),
 def _cpva_designs(n: int, seed: int) -> dict:
     """Random designs of problems/dmf_cpva.toml's box, with its fixed parameters."""
     p = tvaopt.load_problem("dmf_cpva", speed=1400)
-    box = {v.name: (v.lower, v.upper) for v in p.spec.variables}
-    return {**random_designs(box, n, seed), **{k: np.full(n, v) for k, v in
-                                               p.spec.parameters.items()}}
+    return p.decode(np.random.default_rng(seed).uniform(p.xl, p.xu, (n, p.n_var)))
 
 
 @pytest.mark.parametrize("scenario", [Scenario(), TWO_ORDERS, Scenario(response="steady"),

@@ -100,6 +100,8 @@ def test_solvers_reproduce_the_loop_energy(solver):
 
 STOP_DESIGN = {"k1": 12732.0, "c1": 30.0, "Jp": 1.8, "Js": 0.9, "k2": 12732.0, "theta1": 1.0,
                "T_fr": 0.0, "mu_r": 0.0, "slip": SLIP, "clearance": 0.0, "kv": 1e5, "cv": 0.1}
+ARC_DESIGN = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
+              "k_stop": 1e6}  # all three kinds active: friction, a second stage, stops
 
 
 @pytest.mark.parametrize("k_stop", [2e5, 1e6])
@@ -140,8 +142,7 @@ def test_static_start_solves_the_piecewise_linear_springs():
 def test_time_series_states_are_the_inertias_only(solver):
     """A friction slider's state is internal: the result's angles and rates are those of
     the two flywheels, and agree between the integrators."""
-    d = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
-         "k_stop": 1e6}
+    d = ARC_DESIGN
     t = np.linspace(0.0, 0.2, 201)
     opts = {"rtol": 1e-10, "atol": 1e-12}
     if solver == "ivp":
@@ -163,8 +164,7 @@ def test_only_the_friction_slider_is_an_element_state():
     model = dmf_arc_spring()
     kinds = sorted(e.kind for c in model.couplings for e in c.elements)
     assert kinds == ["friction", "stop", "two_stage"]
-    d = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
-         "k_stop": 1e6}
+    d = ARC_DESIGN
     assert encode(model, model.resolve(d)).n_states == 1
 
 
@@ -191,8 +191,7 @@ def test_stateless_elements_are_handed_the_state_zero_by_both_integrators(monkey
         return torque
 
     monkeypatch.setattr(_rhs, "_KIND_FUNCS", {KIND_IDS[n]: recording(n) for n in KINDS})
-    d = {**STOP_DESIGN, "T_fr": 15.0, "theta1": 0.035, "k2": 40000.0, "theta_stop": 0.07,
-         "k_stop": 1e6}
+    d = ARC_DESIGN
     model = dmf_arc_spring()
     _, ok = evaluate(model, d, [900.0], ["std_Tf"], solver="ivp",
                      scenario=Scenario(t_end=0.02))

@@ -448,25 +448,22 @@ def test_run_rows_refuses_a_numba_kernel_that_keeps_the_gil():
 def _numba_functions():
     """Every numba function of tvaopt made at a module's top level (imported ones counted in
     the module that makes them), and the compiled solver's kernels and probes, by module."""
-    import importlib
-    import pkgutil
     import sys
 
     from numba.core.dispatcher import Dispatcher
 
-    import tvaopt
+    from helpers import tvaopt_modules
     from tvaopt.solvers import compiled
 
     found = {}
-    for info in pkgutil.walk_packages(tvaopt.__path__, "tvaopt."):
-        mod = importlib.import_module(info.name)
+    for mod in tvaopt_modules():
         for name, obj in vars(mod).items():
             if not isinstance(obj, Dispatcher):
                 continue
             home = sys.modules.get(obj.py_func.__module__)  # None: made by exec here
             if home not in (None, mod) and any(v is obj for v in vars(home).values()):
                 continue  # imported here; counted where it is made
-            found[f"{info.name}.{name}"] = obj
+            found[f"{mod.__name__}.{name}"] = obj
     for d in compiled.kernels():
         found[f"tvaopt.solvers.compiled.kernels.{d.py_func.__name__}"] = d
     for name, d in vars(compiled.probes()).items():

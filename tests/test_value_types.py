@@ -4,14 +4,13 @@ studies, processes and caches (nothing can change them behind a caller's back)."
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import inspect
-import pkgutil
 
 import numpy as np
 import pytest
 
 import tvaopt
+from helpers import tvaopt_modules
 from tvaopt.measures import parse_measure
 from tvaopt.model import EngineOrder, EngineTorque, LoadDrive
 from tvaopt.model.kinds import KINDS
@@ -49,15 +48,10 @@ VALUE_MODULES = ("tvaopt.scenario", "tvaopt.measures", "tvaopt.model", "tvaopt.s
 
 def _dataclasses_of(packages):
     """Every dataclass defined in these modules and packages (their submodules too)."""
-    found = set()
-    for name in packages:
-        mod = importlib.import_module(name)
-        mods = [mod] + [importlib.import_module(m.name) for m in pkgutil.walk_packages(
-            getattr(mod, "__path__", []), name + ".")]
-        for m in mods:
-            found |= {c for _, c in inspect.getmembers(m, inspect.isclass)
-                      if dataclasses.is_dataclass(c) and c.__module__ == m.__name__}
-    return found
+    return {c for m in tvaopt_modules()
+            if m.__name__ in packages or m.__name__.startswith(tuple(f"{p}." for p in packages))
+            for _, c in inspect.getmembers(m, inspect.isclass)
+            if dataclasses.is_dataclass(c) and c.__module__ == m.__name__}
 
 
 def _reached(roots):
@@ -92,8 +86,7 @@ def test_every_value_type_of_models_problems_and_results_is_immutable():
     out = _forcing.Outputs.signals(system, system.signal_rows(["Tg"]))
     scenario = tvaopt.Scenario(t_start=0.3)
     es, _ = exact.transient_expsum(system, np.array([[900.0]]) * np.pi / 30, scenario, out)
-    p_arc = {**{k: np.array([v]) for k, v in arc.spec.parameters.items()},
-             **{v.name: np.array([0.5 * (v.lower + v.upper)]) for v in arc.spec.variables}}
+    p_arc = arc.decode(((arc.xl + arc.xu) / 2)[None])
     roots = [truck.model, truck.spec, cpva.model, cpva.spec, arc.model, arc.spec,
              tvaopt.load_problem("dmf_tmd", speed=1200).spec, ROBUST, scenario, system,
              parse_measure("std_Tg", model), list(KINDS.values()), out,
