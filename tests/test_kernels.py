@@ -185,8 +185,9 @@ SOFT_DMF = {"k1": 0.01, "c1": 0.002, "Jp": 1.0, "Js": 2.0, "kv": 0.03, "cv": 0.0
 """A network whose eigenvalues are all below 1 rad/s: the rate scaling 1/max|lambda| > 1."""
 
 
-@pytest.mark.parametrize("which", ["dmf_tmd", "soft dmf"])
-def test_condition_is_the_one_norm_condition_of_the_scaled_basis(which):
+def _scaled_basis(which: str):
+    """Eigen-decomposition of the test's networks and their basis in the scaled coordinates
+    [x; v / max|lambda|], columns of unit 1-norm, written out here."""
     if which == "soft dmf":
         model = dmf()
         system = model.assemble(model.resolve(SOFT_DMF))
@@ -199,10 +200,27 @@ def test_condition_is_the_one_norm_condition_of_the_scaled_basis(which):
     Vs = V.copy()
     Vs[:, n:] /= w[:, None, None]
     Vs /= np.abs(Vs).sum(axis=1, keepdims=True)
-    ref = np.array([np.linalg.cond(v, 1) for v in Vs])
-    np.testing.assert_allclose(exact.condition(lam, V, Vinv), ref, rtol=1e-8)
     if which == "soft dmf":
         assert w.max() < 1.0
+    return lam, V, Vinv, Vs
+
+
+@pytest.mark.parametrize("which", ["dmf_tmd", "soft dmf"])
+def test_condition_is_the_one_norm_condition_of_the_scaled_basis(which):
+    lam, V, Vinv, Vs = _scaled_basis(which)
+    ref = np.array([np.linalg.cond(v, 1) for v in Vs])
+    np.testing.assert_allclose(exact.condition(lam, V, Vinv), ref, rtol=1e-8)
+
+
+@pytest.mark.parametrize("which", ["dmf_tmd", "soft dmf"])
+def test_each_modes_condition_is_its_row_of_the_scaled_inverse(which):
+    """Mode j's condition is the 1-norm of row j of the scaled basis' inverse (its left
+    eigenvector against its unit right one), not of a column: ``np.linalg.inv`` here."""
+    lam, V, Vinv, Vs = _scaled_basis(which)
+    rows = np.abs(np.linalg.inv(Vs)).sum(axis=2)
+    np.testing.assert_allclose(exact.mode_condition(lam, V, Vinv), rows, rtol=1e-8)
+    # the rows and the columns differ by far more than that tolerance here
+    assert np.max(np.abs(np.abs(np.linalg.inv(Vs)).sum(axis=1) / rows - 1)) > 1e-2
 
 
 # issue 15: designs far outside the bounds where the closed form is not accurate. Their std
