@@ -48,6 +48,8 @@ def element_loop_energy(T0: float, mu_r: float, speed: float, clearance: float, 
     (20.0, 0.0, 0.0, 0.0, 2 * SLIP),
     (10.0, 1e-3, 150.0, 0.0, 20 * SLIP),      # level 10 + 22.5 N m: centrifugal friction
     (15.0, 0.0, 0.0, 3 * SLIP, 10 * SLIP),   # behind a clearance
+    (0.4, 0.0, 0.0, 0.0, 5 * SLIP),          # a level below 1 N m (a light hysteresis)
+    (0.0, 2e-5, 100.0, 0.0, 5 * SLIP),       # centrifugal only: level 0.2 N m
 ])
 def test_element_loop_dissipates_4_T_A_minus_slip(T0, mu_r, speed, clearance, A):
     level = T0 + mu_r * speed**2
