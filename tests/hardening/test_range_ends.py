@@ -456,3 +456,20 @@ def test_gsa_nodes_may_reach_the_physical_lower_limit_exactly():
     assert S["ST"].shape == (2, 1)
     with raises_on("run_gsa: a sample point", "physical lower limit"):
         run_gsa(problem, "d", ["F"], lower_limits={"a": up(float(low))})
+
+
+def test_compiled_solver_options_at_their_ends():
+    """The compiled solver's options each at the end of its documented range (rtol from 100
+    machine epsilons, atol and max_step above 0, max_steps from 1) and just past it."""
+    from tvaopt.solvers.compiled import MIN_RTOL, check_options
+
+    ends = {"rtol": MIN_RTOL, "atol": TINY, "max_step": TINY, "max_steps": 1}
+    check_options(**ends)
+    check_options(**{**ends, "max_step": math.inf})  # no limit
+    check_options(**{**ends, "max_step": 1, "max_steps": np.int64(1)})  # int, NumPy int
+    past = [("rtol", down(MIN_RTOL)), ("atol", 0.0), ("max_step", 0.0), ("max_step", -TINY),
+            ("max_step", True), ("max_step", "1"), ("max_steps", 0), ("max_steps", True),
+            ("max_steps", 1.0)]
+    for field, value in past:
+        with pytest.raises(InputError, match=rf"^{field} = "):
+            check_options(**{**ends, field: value})
