@@ -36,6 +36,8 @@ def test_bad_output_times(t, shown, solver):
 def test_good_output_times_need_not_start_at_zero():
     r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, t=np.array([0.05, 0.1, 0.3]))
     assert r.t.tolist() == [0.05, 0.1, 0.3] and r["Tg"].shape == (3,)
+    r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, t=np.array([0.0, 0.1]))  # the fewest
+    assert r.t.tolist() == [0.0, 0.1] and r["Tg"].shape == (2,)
 
 
 def test_mean_rotation_is_the_engine_speed_without_gears():
