@@ -240,6 +240,33 @@ def test_banded_solve_equals_lapack(bw):
         np.testing.assert_allclose(X, np.linalg.solve(Z, F), rtol=1e-10, atol=1e-12)
 
 
+@pytest.mark.parametrize("n", [2, 5])
+def test_null_vector_solves_the_qep_with_its_largest_entry_1(n):
+    """``_null_vector``'s contract, for each eigenvalue (LAPACK's, Im > 0) of random chains:
+    ``Q(lambda) x = 0`` to rounding (backward error, ``Q = lambda^2 M + lambda C + K`` written
+    out here) and ``x`` scaled to a largest entry of 1 in |re| + |im| (the scale inverse
+    iteration keeps between its solves; complex entries, so |re| - |im| would not be 1)."""
+    from tvaopt.solvers._qep import _null_vector
+
+    system = from_dict(chain(n)).assemble(chain_designs(n, 6, 30 + n))
+    lam_all = np.linalg.eigvals(system.state_matrix())
+    Q, piv, x = np.empty((n, n), complex), np.empty(n, np.int64), np.empty(n, complex)
+    checked = 0
+    for b in range(system.batch):
+        M, C, K = system.M[b], system.C[b], system.K[b]
+        bw = bandwidth(M, C, K)
+        for lam in lam_all[b][lam_all[b].imag > 0]:
+            _null_vector(lam, M, C, K, bw, Q, piv, x)
+            Z = lam * lam * M + lam * C + K
+            size = np.abs(x.real) + np.abs(x.imag)
+            assert size.max() == pytest.approx(1.0, rel=1e-14, abs=0)
+            assert np.abs(x.imag).max() > 1e-6  # a complex vector: the two scales differ
+            back = np.abs(Z @ x).max() / (np.abs(Z).sum(axis=1).max() * np.abs(x).max())
+            assert back < 1e-12, (b, lam, back)
+            checked += 1
+    assert checked >= 6 * (n - 1)
+
+
 @pytest.mark.parametrize("bw", [1, 2, 3, 7])
 def test_qep_factors_solve_like_lapack(bw):
     """``_factor`` / ``_solve`` of the symmetric path's inverse iteration: lambda^2 M + lambda C
