@@ -217,10 +217,11 @@ def test_each_modes_condition_is_its_row_of_the_scaled_inverse(which):
     """Mode j's condition is the 1-norm of row j of the scaled basis' inverse (its left
     eigenvector against its unit right one), not of a column: ``np.linalg.inv`` here."""
     lam, V, Vinv, Vs = _scaled_basis(which)
-    rows = np.abs(np.linalg.inv(Vs)).sum(axis=2)
+    inverse = np.abs(np.linalg.inv(Vs))
+    rows = inverse.sum(axis=2)
     np.testing.assert_allclose(exact.mode_condition(lam, V, Vinv), rows, rtol=1e-8)
     # the rows and the columns differ by far more than that tolerance here
-    assert np.max(np.abs(np.abs(np.linalg.inv(Vs)).sum(axis=1) / rows - 1)) > 1e-2
+    assert np.max(np.abs(inverse.sum(axis=1) / rows - 1)) > 1e-2
 
 
 # issue 15: designs far outside the bounds where the closed form is not accurate. Their std

@@ -264,7 +264,7 @@ def test_null_vector_solves_the_qep_with_its_largest_entry_1(n):
             back = np.abs(Z @ x).max() / (np.abs(Z).sum(axis=1).max() * np.abs(x).max())
             assert back < 1e-12, (b, lam, back)
             checked += 1
-    assert checked >= 6 * (n - 1)
+    assert checked >= 6 * (n - 1)  # underdamped pairs in every design
 
 
 @pytest.mark.parametrize("bw", [1, 2, 3, 7])

@@ -33,7 +33,7 @@ def test_bad_output_times(t, shown, solver):
         assert message.endswith("a time after t[1] = " + ("0.2" if t[1] == 0.2 else "0.1"))
 
 
-def test_good_output_times_need_not_start_at_zero():
+def test_good_output_times_from_a_late_start_and_the_fewest_from_zero():
     r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, t=np.array([0.05, 0.1, 0.3]))
     assert r.t.tolist() == [0.05, 0.1, 0.3] and r["Tg"].shape == (3,)
     r = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 1000.0, t=np.array([0.0, 0.1]))  # the fewest
