@@ -303,15 +303,16 @@ def test_qep_factors_solve_like_lapack(bw):
 @pytest.mark.parametrize("x", [-1.0 + 300.0j, -1.0 - 300.0j, -250.0 + 0.5j, -40.0 + 0j])
 def test_apart_is_the_gap_relative_to_the_modulus_and_the_scale(x):
     """``_apart``'s documented gap, MIN_GAP (|x| + lambda_s), with lambda_s small against |x|
-    (so the modulus sets it), in each direction of the complex plane."""
-    scale = 1.0
-    gap = MIN_GAP * (abs(x) + scale)
-    for u in (1.0, -1.0, 1j, -1j, (1 + 1j) / np.sqrt(2)):
-        lam = np.array([5.0 + 0j, x + 0.9 * gap * u, -7.0 + 1.0j])
-        assert not _apart(lam, 3, x, scale)
-        assert _apart(lam, 1, x, scale)  # only the first one compared
-        lam[1] = x + 1.1 * gap * u
-        assert _apart(lam, 3, x, scale)
+    (so the modulus sets it) and 10 times |x| (so the network's scale sets it), in each
+    direction of the complex plane."""
+    for scale in (1.0, 10.0 * abs(x)):
+        gap = MIN_GAP * (abs(x) + scale)
+        for u in (1.0, -1.0, 1j, -1j, (1 + 1j) / np.sqrt(2)):
+            lam = np.array([5.0 + 0j, x + 0.9 * gap * u, -7.0 + 1.0j])
+            assert not _apart(lam, 3, x, scale)
+            assert _apart(lam, 1, x, scale)  # only the first one compared
+            lam[1] = x + 1.1 * gap * u
+            assert _apart(lam, 3, x, scale)
 
 
 def test_conjugate_partners():

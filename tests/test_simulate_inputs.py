@@ -71,6 +71,9 @@ def test_several_speeds_are_refused_by_name(speeds):
     with pytest.raises(tvaopt.InputError, match=r"^speed_rpm = .*one engine speed") as exc:
         tvaopt.simulate(tvaopt.dmf(), NOMINAL, speeds)
     assert "\n" not in str(exc.value)
+    # a list is shown as given, an array of more than one dimension by its shape
+    shown = "[800.0, 1000.0]" if isinstance(speeds, list) else "'an array of shape (2, 1)'"
+    assert str(exc.value).startswith(f"speed_rpm = {shown} ")
     t = np.array([0.0, 0.05, 0.1])
     one = tvaopt.simulate(tvaopt.dmf(), NOMINAL, 800.0, t=t)
     for given in ([800.0], np.array([[800.0]])):

@@ -49,6 +49,25 @@ def test_range_objective_is_the_speed_integral():
                                np.trapezoid(by_speed, p.speeds), rtol=1e-14)
 
 
+def test_measure_evaluates_the_objectives_only_when_asked_for_one(monkeypatch):
+    """``measure`` of measures that are not objectives leaves the objectives (their
+    evaluation, range reduction and constraints) alone; asked for one, it computes them."""
+    p = load_problem("dmf", speed=800)
+    X = p.design_vector("nominal")[None]
+    calls = []
+    objectives = p._objectives
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return objectives(*args, **kwargs)
+
+    monkeypatch.setattr(p, "_objectives", counted)
+    plain = p.measure(X, ["ptp_Tg", "std_twist"])
+    assert plain.shape == (1, 2) and calls == []
+    both = p.measure(X, ["ptp_Tg", "std_Tf"])
+    assert calls == [1] and both[0, 0] == plain[0, 0]
+
+
 def test_measure_ignores_bounds_but_not_physics():
     p = load_problem("dmf", speed=800)
     x = p.design_vector("nominal")
