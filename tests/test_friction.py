@@ -144,13 +144,13 @@ def test_static_start_solves_the_piecewise_linear_springs():
 def test_time_series_states_are_the_inertias_only(solver):
     """A friction slider's state is internal: the result's angles and rates are those of
     the two flywheels, and agree between the integrators."""
-    d = ARC_DESIGN
     t = np.linspace(0.0, 0.2, 201)
     opts = {"rtol": 1e-10, "atol": 1e-12}
     if solver == "ivp":
         opts["method"] = "DOP853"
-    r = simulate(dmf_arc_spring(), d, 900, solver=solver, t=t, **opts)
-    ref = simulate(dmf_arc_spring(), d, 900, solver="compiled", t=t, rtol=1e-10, atol=1e-12)
+    r = simulate(dmf_arc_spring(), ARC_DESIGN, 900, solver=solver, t=t, **opts)
+    ref = simulate(dmf_arc_spring(), ARC_DESIGN, 900, solver="compiled", t=t, rtol=1e-10,
+                   atol=1e-12)
     assert r.x.shape == (2, t.size) and r.v.shape == (2, t.size)
     np.testing.assert_allclose(r.x, ref.x, atol=1e-8)
     np.testing.assert_allclose(r.v, ref.v, atol=1e-6)
@@ -166,8 +166,7 @@ def test_only_the_friction_slider_is_an_element_state():
     model = dmf_arc_spring()
     kinds = sorted(e.kind for c in model.couplings for e in c.elements)
     assert kinds == ["friction", "stop", "two_stage"]
-    d = ARC_DESIGN
-    assert encode(model, model.resolve(d)).n_states == 1
+    assert encode(model, model.resolve(ARC_DESIGN)).n_states == 1
 
 
 def test_stateless_elements_are_handed_the_state_zero_by_both_integrators(monkeypatch):
@@ -193,9 +192,8 @@ def test_stateless_elements_are_handed_the_state_zero_by_both_integrators(monkey
         return torque
 
     monkeypatch.setattr(_rhs, "_KIND_FUNCS", {KIND_IDS[n]: recording(n) for n in KINDS})
-    d = ARC_DESIGN
     model = dmf_arc_spring()
-    _, ok = evaluate(model, d, [900.0], ["std_Tf"], solver="ivp",
+    _, ok = evaluate(model, ARC_DESIGN, [900.0], ["std_Tf"], solver="ivp",
                      scenario=Scenario(t_end=0.02))
     assert ok.all()
     ivp = {name: list(v) for name, v in seen.items()}
@@ -203,7 +201,7 @@ def test_stateless_elements_are_handed_the_state_zero_by_both_integrators(monkey
         v.clear()
     monkeypatch.setattr(crhs, "_element_torque", lambda kind, *a: recording(names[kind])(*a))
     codes, idx = signal_codes(model, ["Tf"])
-    iv, fv, _ = crhs.pack(encode(model, model.resolve(d)), Scenario(), codes, idx)
+    iv, fv, _ = crhs.pack(encode(model, model.resolve(ARC_DESIGN)), Scenario(), codes, idx)
     row, w = np.ascontiguousarray(fv[0]), np.zeros(iv[crhs.W_SIZE])
     w[iv[crhs.W_TW]:iv[crhs.W_TW] + 2] = 0.05, 0.001
     z = np.zeros(4 + 1)

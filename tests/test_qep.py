@@ -17,7 +17,15 @@ from helpers import chain, chain_designs
 from tvaopt.model import from_dict
 from tvaopt.solvers import evaluate, exact
 from tvaopt.solvers._moments import _solve, conjugate_partners
-from tvaopt.solvers._qep import MIN_GAP, _apart, _factor, bandwidth, symmetric_modes
+from tvaopt.solvers._qep import (
+    MIN_GAP,
+    ZETA_MAX,
+    _apart,
+    _factor,
+    _null_vector,
+    bandwidth,
+    symmetric_modes,
+)
 from tvaopt.solvers._qep import _solve as qep_solve
 
 SPEEDS = np.linspace(600, 2000, 8)
@@ -246,8 +254,6 @@ def test_null_vector_solves_the_qep_with_its_largest_entry_1(n):
     ``Q(lambda) x = 0`` to rounding (backward error, ``Q = lambda^2 M + lambda C + K`` written
     out here) and ``x`` scaled to a largest entry of 1 in |re| + |im| (the scale inverse
     iteration keeps between its solves; complex entries, so |re| - |im| would not be 1)."""
-    from tvaopt.solvers._qep import _null_vector
-
     system = from_dict(chain(n)).assemble(chain_designs(n, 6, 30 + n))
     lam_all = np.linalg.eigvals(system.state_matrix())
     Q, piv, x = np.empty((n, n), complex), np.empty(n, np.int64), np.empty(n, complex)
@@ -464,8 +470,6 @@ def test_a_heavily_damped_mode_below_1_rad_s_is_flagged_by_its_damping_ratio():
     a soft spring to the drive (k = 0.25, so omega^2 = 0.125 for both together) with c_j =
     c x_a^2 = c / 2 on that mode, and 1e4 N m/rad between them. c = 3 gives a ratio of 2.1:
     flagged for LAPACK; c = 1, a ratio of 0.71: refined, to LAPACK's eigenvalues."""
-    from tvaopt.solvers._qep import ZETA_MAX
-
     def network(c):
         return from_dict({"name": "slow", "engine": "a",
                           "inertias": [{"name": "a", "J": 1.0}, {"name": "b", "J": 1.0}],
@@ -491,7 +495,6 @@ def test_a_nearly_repeated_slow_pair_is_flagged_by_the_networks_scale():
     MIN_GAP |lambda| (1.1e-7) but within MIN_GAP (|lambda| + lambda_s) (4.4e-6), so the
     design is flagged for LAPACK (its eigenvectors would lose eps |A| / gap); 1e-4 stiffer,
     the pair is kept."""
-    from tvaopt.solvers._qep import MIN_GAP
     for split, flagged in ((3e-7, True), (1e-4, False)):
         net = triplet_absorbers()
         for c, k in zip(net["couplings"][1:4], (6.0, 6.0, 6.0 * (1 + split)), strict=True):
